@@ -1,0 +1,65 @@
+#include "core/rigid_body.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace seeddem {
+
+double ellipsoid_volume(const Vec3& axes) {
+  return 4.0 / 3.0 * std::numbers::pi * axes.x() * axes.y() * axes.z();
+}
+
+Vec3 ellipsoid_principal_inertia(double mass, const Vec3& axes) {
+  const Vec3 s = axes.cwiseProduct(axes);
+  return mass / 5.0 * Vec3(s.y() + s.z(), s.x() + s.z(), s.x() + s.y());
+}
+
+namespace {
+
+// One exact sub-flow of T_k = Lb_k^2 inv_I_k / 2 over h: the body turns by
+// theta = h Lb_k inv_I_k about its own axis k, i.e. q <- q * (cos(theta/2),
+// sin(theta/2) e_k), and the body components of the fixed world vector L turn
+// by -theta about e_k (Lb_k itself is invariant, so theta is exact).
+inline void axis_flow(int k, double h, const Vec3& inv_I, Quat& q, Vec3& Lb) {
+  const double half = 0.5 * h * Lb[k] * inv_I[k];
+  const double c = std::cos(half), s = std::sin(half);
+  const int i = (k + 1) % 3, j = (k + 2) % 3;
+  // q * p with p = (c, s e_k): (w c - s v_k, c v + w s e_k + s v x e_k), where
+  // (v x e_k)_i = v_j and (v x e_k)_j = -v_i.
+  const double w = q.w();
+  const Vec3 v = q.vec();
+  q.w() = w * c - s * v[k];
+  q.vec()[k] = c * v[k] + w * s;
+  q.vec()[i] = c * v[i] + s * v[j];
+  q.vec()[j] = c * v[j] - s * v[i];
+  // Lb <- R_k(theta)^T Lb with cos(theta) = c^2 - s^2, sin(theta) = 2 s c.
+  const double C = c * c - s * s, S = 2.0 * s * c;
+  const double li = Lb[i], lj = Lb[j];
+  Lb[i] = C * li + S * lj;
+  Lb[j] = -S * li + C * lj;
+}
+
+}  // namespace
+
+void free_rotate(Quat& q, const Vec3& L_world, const Vec3& inv_I, double dt) {
+  Vec3 Lb = q.conjugate() * L_world;  // body components of L
+  const double h = 0.5 * dt;
+  axis_flow(0, h, inv_I, q, Lb);
+  axis_flow(1, h, inv_I, q, Lb);
+  axis_flow(2, dt, inv_I, q, Lb);
+  axis_flow(1, h, inv_I, q, Lb);
+  axis_flow(0, h, inv_I, q, Lb);
+  q.normalize();
+}
+
+Vec3 angular_velocity(const Quat& q, const Vec3& L_world, const Vec3& inv_I) {
+  const Vec3 Lb = q.conjugate() * L_world;
+  return q * inv_I.cwiseProduct(Lb);
+}
+
+Vec3 angular_momentum(const Quat& q, const Vec3& omega_world, const Vec3& inv_I) {
+  const Vec3 wb = q.conjugate() * omega_world;
+  return q * wb.cwiseQuotient(inv_I);
+}
+
+}  // namespace seeddem
