@@ -126,9 +126,10 @@ TEST(RigidBody, AsymmetricTopEnergyBoundedOver1e5Steps) {
     // is below 1e-6 in all four cases. What matters is that it is bounded.
     for (int spp : {200, 600}) {
       const DriftResult r = run_energy_drift(I, c.omega, 100000, spp);
-      std::printf("[measured] free_rotate I=1:2:3 %s: dt=T/%d, 1e5 steps, max |dE|/E "
-                  "first half %.3e, second half %.3e, max ||q|-1| %.1e\n",
-                  c.name, spp, r.max_first, r.max_second, r.max_norm_err);
+      std::printf(
+          "[measured] free_rotate I=1:2:3 %s: dt=T/%d, 1e5 steps, max |dE|/E "
+          "first half %.3e, second half %.3e, max ||q|-1| %.1e\n",
+          c.name, spp, r.max_first, r.max_second, r.max_norm_err);
       EXPECT_LT(std::max(r.max_first, r.max_second), spp == 200 ? 1e-5 : 1e-6) << c.name;
       EXPECT_LE(r.max_second, 2.0 * r.max_first) << c.name << ": secular growth";
       EXPECT_LT(r.max_norm_err, 1e-14) << c.name;
@@ -165,9 +166,10 @@ TEST(RigidBody, SymmetricTopMatchesTheAnalyticPrecession) {
   const Vec3 a0 = perp(q0 * Vec3::UnitZ()), a1 = perp(q * Vec3::UnitZ());
   double phi = std::atan2(n.dot(a0.cross(a1)), a0.dot(a1));
   const double phi_exact = std::remainder(L.norm() / I.x() * t, 2.0 * kPi);
-  std::printf("[measured] symmetric top I=(2,2,1), dt=T/200, t=10T: orientation error "
-              "%.3e rad, precession angle %.9f vs exact %.9f rad (mod 2pi)\n",
-              err, phi, phi_exact);
+  std::printf(
+      "[measured] symmetric top I=(2,2,1), dt=T/200, t=10T: orientation error "
+      "%.3e rad, precession angle %.9f vs exact %.9f rad (mod 2pi)\n",
+      err, phi, phi_exact);
   EXPECT_LT(err, 1.5e-3);  // O(dt^2 t): 5.1e-4 rad measured, see docs/shapes.md
   EXPECT_NEAR(std::remainder(phi - phi_exact, 2.0 * kPi), 0.0, 1e-3);
   // The cone angle between the symmetry axis and L is constant in the exact
