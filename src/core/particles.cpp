@@ -17,6 +17,12 @@ void Particles::reserve(std::size_t n) {
   omega.reserve(n);
   f.reserve(n);
   torque.reserve(n);
+  if (shaped) {
+    shape.reserve(n);
+    q.reserve(n);
+    angmom.reserve(n);
+    inv_inertia_body.reserve(n);
+  }
 }
 
 void Particles::resize(std::size_t n) {
@@ -31,6 +37,39 @@ void Particles::resize(std::size_t n) {
   omega.resize(n, Vec3::Zero());
   f.resize(n, Vec3::Zero());
   torque.resize(n, Vec3::Zero());
+  if (shaped) {
+    shape.resize(n, -1);
+    q.resize(n, Quat::Identity());
+    angmom.resize(n, Vec3::Zero());
+    inv_inertia_body.resize(n, Vec3::Zero());
+  }
+}
+
+void Particles::enable_shapes() {
+  if (shaped) return;
+  shaped = true;
+  resize(size());
+}
+
+std::size_t Particles::add_body(std::int64_t id, int mat, int shape_index, double bounding_radius,
+                                double m, const Vec3& principal_inertia, const Vec3& pos,
+                                const Quat& orientation, const Vec3& vel) {
+  enable_shapes();
+  const std::size_t i = n_local++;
+  resize(n_local);
+  gid[i] = id;
+  material[i] = mat;
+  radius[i] = bounding_radius;
+  mass[i] = m;
+  inv_mass[i] = 1.0 / m;
+  inv_inertia[i] = 0.0;  // bodies use inv_inertia_body
+  x[i] = pos;
+  v[i] = vel;
+  shape[i] = shape_index;
+  q[i] = orientation.normalized();
+  angmom[i].setZero();
+  inv_inertia_body[i] = principal_inertia.cwiseInverse();
+  return i;
 }
 
 std::size_t Particles::add_sphere(std::int64_t id, int mat, double r, double density,
@@ -60,6 +99,12 @@ void Particles::copy(std::size_t s, std::size_t d) {
   omega[d] = omega[s];
   f[d] = f[s];
   torque[d] = torque[s];
+  if (shaped) {
+    shape[d] = shape[s];
+    q[d] = q[s];
+    angmom[d] = angmom[s];
+    inv_inertia_body[d] = inv_inertia_body[s];
+  }
 }
 
 namespace {
@@ -87,6 +132,13 @@ void Particles::permute(const std::vector<int>& order) {
   apply(omega, order, sv);
   apply(f, order, sv);
   apply(torque, order, sv);
+  if (shaped) {
+    std::vector<Quat> sq;
+    apply(shape, order, si);
+    apply(q, order, sq);
+    apply(angmom, order, sv);
+    apply(inv_inertia_body, order, sv);
+  }
 }
 
 }  // namespace seeddem

@@ -10,8 +10,16 @@
 // Which fields travel in which communication phase (LAMMPS AtomVec style):
 //   border/forward (every step, to ghosts): x, v, omega      (+ q when shaped)
 //   border only (once per rebuild):        gid, material, radius, mass
+//                                          (+ shape, L, inverse inertia)
 //   exchange (migration at rebuild):       everything owned, plus the
 //                                          per-particle contact history
+//
+// Non-spherical particles (rigid bodies: multi-sphere clumps, ellipsoids)
+// add an orientation, a world-frame angular momentum and the inverse
+// principal moments of inertia. Those arrays exist only when `shaped` is
+// set (on every rank alike), so a scene of spheres carries and sends
+// nothing for them. For a shaped particle `radius` is its bounding radius
+// (neighbour search and ghost width) and `inv_inertia` is unused.
 #include <cstdint>
 #include <vector>
 
@@ -35,6 +43,13 @@ struct Particles {
   std::vector<Vec3> f;
   std::vector<Vec3> torque;
 
+  // Rigid bodies (only sized when `shaped`).
+  bool shaped = false;
+  std::vector<int> shape;              // index into the ShapeTable, -1: sphere
+  std::vector<Quat> q;                 // body -> world rotation
+  std::vector<Vec3> angmom;            // world-frame angular momentum
+  std::vector<Vec3> inv_inertia_body;  // inverse principal moments
+
   std::size_t size() const { return n_local + n_ghost; }
 
   // Reserves capacity so the step loop never reallocates.
@@ -44,6 +59,13 @@ struct Particles {
   // Appends one owned particle (only valid while n_ghost == 0).
   std::size_t add_sphere(std::int64_t id, int mat, double r, double density, const Vec3& pos,
                          const Vec3& vel = Vec3::Zero());
+  // Appends one owned rigid body of shape `shape` (sets `shaped`): mass and
+  // principal inertia are the body's (not the sum of its sub-spheres').
+  std::size_t add_body(std::int64_t id, int mat, int shape_index, double bounding_radius,
+                       double mass, const Vec3& principal_inertia, const Vec3& pos,
+                       const Quat& orientation, const Vec3& vel = Vec3::Zero());
+  // Switches the rigid-body arrays on (existing particles become spheres).
+  void enable_shapes();
   // Copies particle src into slot dst (all fields).
   void copy(std::size_t src, std::size_t dst);
   // Reorders the owned particles: new slot k holds old particle order[k]

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "core/rigid_body.hpp"
+
 namespace seeddem {
 
 namespace {
@@ -35,13 +37,35 @@ void Simulation::setup() {
         if (c.friction > 0 || (c.rolling_friction > 0 && cfg_.rolling != RollingModel::none))
           rotation_ = true;
       }
-  double rmax = 0.0;
-  for (std::size_t i = 0; i < particles.n_local; ++i) rmax = std::max(rmax, particles.radius[i]);
+  // Rigid bodies: every rank has the same shape table, so all agree.
+  shaped_ = !shapes.empty();
+  multisphere_ = shapes.has_multisphere();
+  if (shapes.has_ellipsoid())
+    throw std::invalid_argument("true ellipsoid particles are not available yet: use multisphere");
+  if (shaped_) {
+    particles.enable_shapes();
+    rotation_ = true;  // off-centre contacts turn a body even without friction
+  }
+  double rmax = 0.0, rcontact = 0.0;
+  for (std::size_t i = 0; i < particles.n_local; ++i) {
+    rmax = std::max(rmax, particles.radius[i]);
+    if (!shaped_ || particles.shape[i] < 0) rcontact = std::max(rcontact, particles.radius[i]);
+  }
+  for (const Shape& sh : shapes.shapes)
+    for (const SubSphere& ss : sh.spheres) rcontact = std::max(rcontact, ss.radius);
   MPI_Comm comm = decomp_->comm();
-  double grmax = rmax;
+  double grmax = rmax, grc = rcontact;
   MPI_Allreduce(&rmax, &grmax, 1, MPI_DOUBLE, MPI_MAX, comm);
+  MPI_Allreduce(&rcontact, &grc, 1, MPI_DOUBLE, MPI_MAX, comm);
   max_radius_ = grmax;
+  max_contact_radius_ = multisphere_ ? grc : grmax;
   decomp_ = make_decomposition(comm, cfg_.domain, 2.0 * max_radius_ + cfg_.skin);
+  decomp_->set_history_key_shift(multisphere_ ? kSubShift : 0);
+  if (shaped_)
+    for (std::size_t i = 0; i < particles.n_local; ++i)
+      if (particles.shape[i] >= 0)
+        particles.omega[i] =
+            angular_velocity(particles.q[i], particles.angmom[i], particles.inv_inertia_body[i]);
 
   region_offset_.clear();
   region_force_.assign(walls.size(), {});
@@ -80,9 +104,10 @@ void Simulation::setup() {
 void Simulation::export_history(HistoryStore& pair, HistoryStore& wall) const {
   pair.clear();
   wall.clear();
-  pairs_.save_history(particles, pair);
+  const Particles& cp = contact_view();
+  pairs_.save_history(cp, pair);
   for (const WallCandidate& c : wall_candidates_)
-    if (c.touching) wall.add(particles.gid[c.particle], wall_key(c.wall, c.facet), c.xi);
+    if (c.touching) wall.add(cp.gid[c.particle], wall_key(c.wall, c.facet), c.xi);
 }
 
 void Simulation::restore_state(double time, long long step, HistoryStore pair, HistoryStore wall) {
@@ -162,9 +187,10 @@ void Simulation::rebuild() {
     wall_history_ = std::move(restored_wall_history_);
     restored_ = false;
   } else {
-    pairs_.save_history(particles, pair_history_);
+    const Particles& cp = contact_view();
+    pairs_.save_history(cp, pair_history_);
     for (const WallCandidate& c : wall_candidates_)
-      if (c.touching) wall_history_.add(particles.gid[c.particle], wall_key(c.wall, c.facet), c.xi);
+      if (c.touching) wall_history_.add(cp.gid[c.particle], wall_key(c.wall, c.facet), c.xi);
   }
   // 2. Drop ghosts and particles that left the domain; migrate the rest.
   particles.clear_ghosts();
@@ -185,14 +211,17 @@ void Simulation::rebuild() {
   decomp_->borders(particles, 2.0 * max_radius_ + cfg_.skin);
   pair_history_.finalize();
   wall_history_.finalize();
-  // 3. Bin and rebuild the lists.
+  // 3. Bin and rebuild the lists (on the sub-spheres for clumps).
+  if (multisphere_) build_contact_view();
+  const Particles& cp = contact_view();
   const DomainBox sub = decomp_->subdomain();
-  const double margin = 2.0 * max_radius_ + cfg_.skin;
-  grid_.build(particles.x, particles.size(), sub.lo - Vec3::Constant(margin),
-              sub.hi + Vec3::Constant(margin), 2.0 * max_radius_ + cfg_.skin);
-  pairs_.build(particles, grid_, cfg_.skin, pair_history_);
+  // Ghost bodies' sub-spheres reach one bounding radius past the ghost layer.
+  const double margin = (multisphere_ ? 3.0 : 2.0) * max_radius_ + cfg_.skin;
+  grid_.build(cp.x, cp.size(), sub.lo - Vec3::Constant(margin), sub.hi + Vec3::Constant(margin),
+              2.0 * max_contact_radius_ + cfg_.skin);
+  pairs_.build(cp, grid_, cfg_.skin, pair_history_, multisphere_ ? kSubShift : 0);
   build_wall_candidates();
-  x_at_build_.assign(particles.x.begin(), particles.x.begin() + particles.n_local);
+  x_at_build_.assign(cp.x.begin(), cp.x.begin() + cp.n_local);
   wall_pose_at_build_.resize(walls.size());
   for (std::size_t w = 0; w < walls.size(); ++w) wall_pose_at_build_[w] = walls[w].pose;
 }
@@ -213,15 +242,16 @@ void Simulation::build_wall_candidates() {
   const auto& dims = grid_.dims();
   const auto& order = grid_.order();
   const auto& start = grid_.start();
-  const int nlocal = static_cast<int>(particles.n_local);
-  const double reach = max_radius_ + cfg_.skin;
+  const Particles& p = contact_view();
+  const int nlocal = static_cast<int>(p.n_local);
+  const double reach = max_contact_radius_ + cfg_.skin;
   for (int w = 0; w < static_cast<int>(walls.size()); ++w) {
     const Wall& wall = walls[w];
     for (int f = 0; f < static_cast<int>(wall.facets.size()); ++f) {
       const Facet& facet = wall.facets[f];
       auto near = [&](int i) {
-        const Vec3 pb = wall.pose.to_body(particles.x[i]);
-        const double cut = particles.radius[i] + cfg_.skin;
+        const Vec3 pb = wall.pose.to_body(p.x[i]);
+        const double cut = p.radius[i] + cfg_.skin;
         if (facet.kind == FacetKind::plane) return (pb - facet.a).dot(facet.n) < cut;
         return distance_to_facet(facet, pb) < cut;
       };
@@ -270,7 +300,7 @@ void Simulation::build_wall_candidates() {
             });
   if (!wall_history_.records().empty())
     for (WallCandidate& c : wall_candidates_)
-      c.xi = wall_history_.find(particles.gid[c.particle], wall_key(c.wall, c.facet));
+      c.xi = wall_history_.find(p.gid[c.particle], wall_key(c.wall, c.facet));
 }
 
 void Simulation::step() {
@@ -279,30 +309,71 @@ void Simulation::step() {
   const std::size_t n = p.n_local;
   // Half kick and drift, fused with the displacement watch of the lists.
   double dp2 = 0.0;
+  auto watch = [&](double d2) { dp2 = d2 > dp2 || d2 != d2 ? d2 : dp2; };  // keeps a NaN
   auto kick_drift = [&](auto with_rotation) {
     for (std::size_t i = 0; i < n; ++i) {
       p.v[i] += (half * p.inv_mass[i]) * p.f[i];
       if constexpr (with_rotation) p.omega[i] += (half * p.inv_inertia[i]) * p.torque[i];
       p.x[i] += dt * p.v[i];
-      const double d2 = (p.x[i] - x_at_build_[i]).squaredNorm();
-      dp2 = d2 > dp2 || d2 != d2 ? d2 : dp2;  // keeps a NaN
+      watch((p.x[i] - x_at_build_[i]).squaredNorm());
     }
   };
-  if (rotation_)
+  if (shaped_) {
+    // Rigid bodies: L += dt/2 T, free rotation over dt by the symplectic
+    // splitting of core/rigid_body.hpp (NO_SQUISH family), L += dt/2 T at
+    // the end of the step. Spheres among them keep the scalar path.
+    for (std::size_t i = 0; i < n; ++i) {
+      p.v[i] += (half * p.inv_mass[i]) * p.f[i];
+      p.x[i] += dt * p.v[i];
+      if (p.shape[i] < 0) {
+        p.omega[i] += (half * p.inv_inertia[i]) * p.torque[i];
+      } else {
+        p.angmom[i] += half * p.torque[i];
+        free_rotate(p.q[i], p.angmom[i], p.inv_inertia_body[i], dt);
+        p.omega[i] = angular_velocity(p.q[i], p.angmom[i], p.inv_inertia_body[i]);
+      }
+      if (!multisphere_) watch((p.x[i] - x_at_build_[i]).squaredNorm());
+    }
+    if (multisphere_) {
+      // The lists are on sub-spheres: watch their displacement (rotation
+      // moves them too).
+      update_contact_view(0, n);
+      for (std::size_t k = 0; k < sub_.n_local; ++k)
+        watch((sub_.x[k] - x_at_build_[k]).squaredNorm());
+      // A non-finite body shows in its sub-spheres; name the body.
+      if (!(dp2 < std::numeric_limits<double>::infinity()))
+        for (std::size_t i = 0; i < n; ++i)
+          if (!p.x[i].allFinite() || !p.v[i].allFinite() || !p.q[i].coeffs().allFinite())
+            fail_non_finite(i);
+    }
+  } else if (rotation_) {
     kick_drift(std::true_type{});
-  else
+  } else {
     kick_drift(std::false_type{});
+  }
   ++step_;
   time_ += dt;
   update_walls();
-  if (needs_rebuild(dp2))
+  if (needs_rebuild(dp2)) {
     rebuild();
-  else
+  } else {
     decomp_->forward(p);
+    if (multisphere_) update_contact_view(p.n_local, p.size());
+  }
   compute_forces();
   // A rebuild may have migrated particles: n_local can differ from n.
   const std::size_t m = p.n_local;
-  if (rotation_) {
+  if (shaped_) {
+    for (std::size_t i = 0; i < m; ++i) {
+      p.v[i] += (half * p.inv_mass[i]) * p.f[i];
+      if (p.shape[i] < 0) {
+        p.omega[i] += (half * p.inv_inertia[i]) * p.torque[i];
+      } else {
+        p.angmom[i] += half * p.torque[i];
+        p.omega[i] = angular_velocity(p.q[i], p.angmom[i], p.inv_inertia_body[i]);
+      }
+    }
+  } else if (rotation_) {
     for (std::size_t i = 0; i < m; ++i) {
       p.v[i] += (half * p.inv_mass[i]) * p.f[i];
       p.omega[i] += (half * p.inv_inertia[i]) * p.torque[i];
@@ -311,6 +382,88 @@ void Simulation::step() {
     for (std::size_t i = 0; i < m; ++i) p.v[i] += (half * p.inv_mass[i]) * p.f[i];
   }
   for (Fix* fix : fixes) fix->end_of_step(*this);
+}
+
+void Simulation::build_contact_view() {
+  // One entry per sub-sphere of every owned body, then of every ghost body
+  // (so entries [0, n_local) belong to owned bodies, as the lists expect).
+  const Particles& p = particles;
+  sub_.n_local = sub_.n_ghost = 0;
+  std::size_t count = 0, owned = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    count += p.shape[i] < 0 ? 1 : shapes.shapes[p.shape[i]].spheres.size();
+    if (i + 1 == p.n_local) owned = count;
+  }
+  if (p.n_local == 0) owned = 0;
+  sub_.resize(count);
+  sub_body_.resize(count);
+  sub_offset_.resize(count);
+  sub_arm_.resize(count);
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    auto add = [&](int s, double r, const Vec3& off) {
+      sub_.gid[k] = (p.gid[i] << kSubShift) | s;
+      sub_.material[k] = p.material[i];
+      sub_.radius[k] = r;
+      sub_.mass[k] = p.mass[i];  // the body's: contact damping sees the body
+      sub_.inv_mass[k] = p.inv_mass[i];
+      sub_body_[k] = static_cast<int>(i);
+      sub_offset_[k] = off;
+      ++k;
+    };
+    if (p.shape[i] < 0) {
+      add(0, p.radius[i], Vec3::Zero());
+    } else {
+      const auto& sph = shapes.shapes[p.shape[i]].spheres;
+      for (std::size_t s = 0; s < sph.size(); ++s)
+        add(static_cast<int>(s), sph[s].radius, sph[s].offset);
+    }
+  }
+  sub_.n_local = owned;
+  sub_.n_ghost = count - owned;
+  update_contact_view(0, p.size());
+}
+
+void Simulation::update_contact_view(std::size_t begin, std::size_t end) {
+  // Entries of bodies [begin, end): position, velocity and spin of each
+  // sub-sphere from its body (entries are stored in body order).
+  const Particles& p = particles;
+  std::size_t k = 0;
+  if (begin > 0) {
+    // First entry of body `begin`: entries are contiguous per body.
+    k = begin >= p.n_local ? sub_.n_local : 0;
+    while (k < sub_body_.size() && static_cast<std::size_t>(sub_body_[k]) < begin) ++k;
+  }
+  const std::size_t nk = sub_body_.size();
+  for (std::size_t i = begin; i < end; ++i) {
+    if (p.shape[i] < 0) {
+      sub_.x[k] = p.x[i];
+      sub_.v[k] = p.v[i];
+      sub_.omega[k] = p.omega[i];
+      sub_arm_[k].setZero();
+      ++k;
+      continue;
+    }
+    const Mat3 R = p.q[i].toRotationMatrix();
+    for (; k < nk && static_cast<std::size_t>(sub_body_[k]) == i; ++k) {
+      const Vec3 arm = R * sub_offset_[k];
+      sub_arm_[k] = arm;
+      sub_.x[k] = p.x[i] + arm;
+      sub_.v[k] = p.v[i] + p.omega[i].cross(arm);
+      sub_.omega[k] = p.omega[i];
+    }
+  }
+}
+
+void Simulation::sum_contact_forces() {
+  // Body force = sum of its sub-spheres' forces; torque about the centre =
+  // sum of arm x F plus the sub-spheres' own (tangential, rolling) torques.
+  Particles& p = particles;
+  for (std::size_t k = 0; k < sub_.n_local; ++k) {
+    const int b = sub_body_[k];
+    p.f[b] += sub_.f[k];
+    p.torque[b] += sub_arm_[k].cross(sub_.f[k]) + sub_.torque[k];
+  }
 }
 
 void Simulation::run(long long nsteps) {
@@ -323,13 +476,19 @@ void Simulation::compute_forces() {
     particles.f[i] = particles.mass[i] * cfg_.gravity;
     particles.torque[i].setZero();
   }
+  if (multisphere_)
+    for (std::size_t k = 0; k < sub_.n_local; ++k) {
+      sub_.f[k].setZero();
+      sub_.torque[k].setZero();
+    }
   pair_forces();
   wall_forces_compute();
+  if (multisphere_) sum_contact_forces();
   for (Fix* fix : fixes) fix->post_force(*this);
 }
 
 void Simulation::pair_forces() {
-  Particles& p = particles;
+  Particles& p = contact_view();
   const std::size_t nlocal = p.n_local;
   const double dt = cfg_.dt;
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
@@ -378,7 +537,7 @@ void Simulation::wall_forces_compute() {
   for (auto& t : wall_torque_) t.setZero();
   for (auto& rf : region_force_)
     for (auto& f : rf) f.setZero();
-  Particles& p = particles;
+  Particles& p = contact_view();
   const double dt = cfg_.dt;
   const std::size_t nc = wall_candidates_.size();
   std::size_t g0 = 0;
@@ -473,14 +632,19 @@ double Simulation::global_mass() const {
 
 double Simulation::kinetic_energy() const {
   double e = 0.0;
-  for (std::size_t i = 0; i < particles.n_local; ++i) {
-    e += 0.5 * particles.mass[i] * particles.v[i].squaredNorm();
-    e += 0.5 / particles.inv_inertia[i] * particles.omega[i].squaredNorm();
+  const Particles& p = particles;
+  for (std::size_t i = 0; i < p.n_local; ++i) {
+    e += 0.5 * p.mass[i] * p.v[i].squaredNorm();
+    if (shaped_ && p.shape[i] >= 0)
+      e += 0.5 * p.omega[i].dot(p.angmom[i]);  // omega = I^-1 L, current at step end
+    else
+      e += 0.5 / p.inv_inertia[i] * p.omega[i].squaredNorm();
   }
   return decomp_->sum(e);
 }
 
 double Simulation::max_overlap_ratio() const {
+  const Particles& particles = contact_view();
   double m = 0.0;
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     if (!pairs_.touching[k]) continue;
@@ -497,6 +661,7 @@ double Simulation::max_overlap_ratio() const {
 }
 
 double Simulation::wall_overlap(const WallCandidate& c) const {
+  const Particles& particles = contact_view();
   const Facet& f = walls[c.wall].facets[c.facet];
   const Vec3 xb = walls[c.wall].pose.to_body(particles.x[c.particle]);
   const ClosestPoint cp = closest_point(f, xb);
@@ -505,7 +670,7 @@ double Simulation::wall_overlap(const WallCandidate& c) const {
 }
 
 double Simulation::elastic_energy() const {
-  const Particles& p = particles;
+  const Particles& p = contact_view();
   double e = 0.0;
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     if (!pairs_.touching[k]) continue;
@@ -537,6 +702,7 @@ double Simulation::potential_energy() const {
 }
 
 long long Simulation::contact_count() const {
+  const Particles& particles = contact_view();
   long long c = 0;
   for (std::size_t k = 0; k < pairs_.size(); ++k)
     if (pairs_.touching[k]) {

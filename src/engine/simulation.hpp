@@ -14,6 +14,7 @@
 #include "contact/hertz_mindlin.hpp"
 #include "core/material.hpp"
 #include "core/particles.hpp"
+#include "core/shape.hpp"
 #include "engine/fix.hpp"
 #include "geometry/wall.hpp"
 #include "neighbor/neighbor_list.hpp"
@@ -51,8 +52,11 @@ class Simulation {
  public:
   Simulation(MPI_Comm comm, SimulationConfig cfg, MaterialTable materials);
 
-  Particles particles;  // owned + ghosts
+  Particles particles;  // owned + ghosts (rigid bodies: the bodies)
   std::vector<Wall> walls;
+  // Non-spherical shapes (Particles::shape indexes it); set on every rank
+  // alike before setup(). Empty: a sphere scene, which pays nothing for it.
+  ShapeTable shapes;
   // Extra per-step code of the scene (not owned; the scene keeps them alive).
   std::vector<Fix*> fixes;
 
@@ -114,7 +118,26 @@ class Simulation {
   long long step_ = 0;
   StepCounters counters_;
   bool rotation_ = true;
-  double max_radius_ = 0.0;
+  double max_radius_ = 0.0;          // largest bounding radius (ghost width)
+  double max_contact_radius_ = 0.0;  // largest sphere the contacts see
+
+  // Rigid bodies. Multi-sphere clumps are contacted through a derived
+  // "contact view": one sphere entry per sub-sphere of every owned and ghost
+  // body (spheres: one entry), rebuilt at each list rebuild and refreshed
+  // from the bodies every step. Lists, springs (keyed by sub-sphere ids),
+  // walls and sensors all work on it unchanged; its forces are summed back
+  // into body forces and torques. Sphere scenes contact `particles` itself.
+  bool shaped_ = false;
+  bool multisphere_ = false;
+  Particles sub_;
+  std::vector<int> sub_body_;     // body (local index) of each entry
+  std::vector<Vec3> sub_offset_;  // body-frame offset of each entry
+  std::vector<Vec3> sub_arm_;     // world offset from the body centre
+  Particles& contact_view() { return multisphere_ ? sub_ : particles; }
+  const Particles& contact_view() const { return multisphere_ ? sub_ : particles; }
+  void build_contact_view();
+  void update_contact_view(std::size_t begin, std::size_t end);
+  void sum_contact_forces();
 
   NeighborList pairs_;
   HistoryStore pair_history_, wall_history_;

@@ -54,7 +54,7 @@ int CellGrid::cell_of(const Vec3& p) const {
 }
 
 void NeighborList::build(const Particles& p, const CellGrid& grid, double skin,
-                         const HistoryStore& store) {
+                         const HistoryStore& store, int exclude_shift) {
   first.clear();
   second.clear();
   xi.clear();
@@ -79,6 +79,9 @@ void NeighborList::build(const Particles& p, const CellGrid& grid, double skin,
             // Owned-owned pairs once (i < j); owned-ghost pairs from the owned side.
             if (j < nlocal && j <= i) continue;
             const double cut = p.radius[i] + p.radius[j] + skin;
+            // Sub-spheres of one rigid body never touch each other.
+            if (exclude_shift > 0 && (p.gid[i] >> exclude_shift) == (p.gid[j] >> exclude_shift))
+              continue;
             if ((p.x[i] - p.x[j]).squaredNorm() < cut * cut) {
               // Oriented low gid -> high gid (see the header).
               const bool low_first = p.gid[i] < p.gid[j];

@@ -75,7 +75,10 @@ class NeighborList {
 
   std::size_t size() const { return first.size(); }
   // Rebuilds from positions; history from `store` (keyed by gid pairs).
-  void build(const Particles& p, const CellGrid& grid, double skin, const HistoryStore& store);
+  // exclude_shift > 0: particles whose gids agree after >> exclude_shift
+  // (the sub-spheres of one rigid body) are never paired.
+  void build(const Particles& p, const CellGrid& grid, double skin, const HistoryStore& store,
+             int exclude_shift = 0);
   // Saves the springs of the pairs that are in contact into `store`.
   void save_history(const Particles& p, HistoryStore& store) const;
   std::size_t contacts() const;

@@ -42,6 +42,10 @@ class Decomposition {
   // Load imbalance max/mean of owned particles (1 on one rank).
   double imbalance(const Particles& p) const;
 
+  // Contact-history keys are particle gids shifted left by this many bits
+  // (rigid bodies key springs by sub-sphere: body gid << shift | k).
+  void set_history_key_shift(int shift) { key_shift_ = shift; }
+
   bool any(bool local) const;
   double max(double local) const;
   double sum(double local) const;
@@ -50,6 +54,7 @@ class Decomposition {
  protected:
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
+  int key_shift_ = 0;
 };
 
 // One rank: no ghosts, no migration.

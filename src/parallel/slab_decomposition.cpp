@@ -8,16 +8,32 @@
 namespace seeddem {
 
 namespace {
-// Fields that travel at migration (per particle, as doubles).
-constexpr int kExchangeDoubles = 1 + 1 + 1 + 1 + 1 + 1 + 5 * 3;  // gid..inv_inertia, 5 vectors
-constexpr int kBorderDoubles = 1 + 1 + 1 + 1 + 1 + 1 + 3 * 3;    // + x, v, omega
-constexpr int kForwardDoubles = 9;                               // x, v, omega
-constexpr int kRecordDoubles = 5;                                // key_a, key_b, xi
+// Fields per particle, as doubles. Rigid bodies (Particles::shaped) add
+// shape, q, L and the inverse principal moments to the border record and q
+// to the forward record; sphere scenes send none of it.
+constexpr int kBorderDoubles = 1 + 1 + 1 + 1 + 1 + 1 + 3 * 3;  // gid..inv_inertia, x, v, omega
+constexpr int kShapedBorderDoubles = 1 + 4 + 3 + 3;            // shape, q, L, 1/I
+constexpr int kForwardDoubles = 9;                             // x, v, omega
+constexpr int kShapedForwardDoubles = 4;                       // q
+constexpr int kRecordDoubles = 5;                              // key_a, key_b, xi
+
+int border_doubles(const Particles& p) {
+  return kBorderDoubles + (p.shaped ? kShapedBorderDoubles : 0);
+}
+int forward_doubles(const Particles& p) {
+  return kForwardDoubles + (p.shaped ? kShapedForwardDoubles : 0);
+}
+// Migration: the border record followed by force and torque.
+int exchange_doubles(const Particles& p) { return border_doubles(p) + 6; }
 
 void pack_vec(std::vector<double>& b, const Vec3& v) {
   b.push_back(v.x()), b.push_back(v.y()), b.push_back(v.z());
 }
 Vec3 unpack_vec(const double* d) { return {d[0], d[1], d[2]}; }
+void pack_quat(std::vector<double>& b, const Quat& q) {
+  b.push_back(q.w()), b.push_back(q.x()), b.push_back(q.y()), b.push_back(q.z());
+}
+Quat unpack_quat(const double* d) { return Quat(d[0], d[1], d[2], d[3]); }
 
 // The border fields (kBorderDoubles): identity, shape and motion. The
 // exchange layout is these followed by force and torque.
@@ -29,6 +45,11 @@ void pack_border_fields(std::vector<double>& b, const Particles& p, std::size_t 
   b.push_back(p.inv_mass[i]);
   b.push_back(p.inv_inertia[i]);
   pack_vec(b, p.x[i]), pack_vec(b, p.v[i]), pack_vec(b, p.omega[i]);
+  if (p.shaped) {
+    b.push_back(p.shape[i]);
+    pack_quat(b, p.q[i]);
+    pack_vec(b, p.angmom[i]), pack_vec(b, p.inv_inertia_body[i]);
+  }
 }
 
 void unpack_border_fields(const double* d, Particles& p, std::size_t i) {
@@ -41,6 +62,13 @@ void unpack_border_fields(const double* d, Particles& p, std::size_t i) {
   p.x[i] = unpack_vec(d + 6);
   p.v[i] = unpack_vec(d + 9);
   p.omega[i] = unpack_vec(d + 12);
+  if (p.shaped) {
+    const double* e = d + kBorderDoubles;
+    p.shape[i] = static_cast<int>(e[0]);
+    p.q[i] = unpack_quat(e + 1);
+    p.angmom[i] = unpack_vec(e + 5);
+    p.inv_inertia_body[i] = unpack_vec(e + 8);
+  }
 }
 }  // namespace
 
@@ -140,7 +168,10 @@ void SlabDecomposition::exchange(Particles& p, HistoryStore& ph, HistoryStore& w
   // 2. History records of the moving particles go with them (both particles
   // of a pair may need them: each rank owning one computes the pair).
   std::sort(moving.begin(), moving.end());
-  auto dest_of = [&](std::int64_t g) {
+  // Sub-sphere springs of rigid bodies are keyed by sub-sphere ids
+  // (body gid << key_shift_ | k): they travel with their body.
+  auto dest_of = [&](std::int64_t key) {
+    const std::int64_t g = key >> key_shift_;
     auto it = std::lower_bound(moving.begin(), moving.end(), std::make_pair(g, -1));
     return (it != moving.end() && it->first == g) ? it->second : -1;
   };
@@ -183,16 +214,17 @@ void SlabDecomposition::exchange(Particles& p, HistoryStore& ph, HistoryStore& w
   const std::vector<double> hin = alltoallv(hout);
 
   // 3. Unpack particles.
-  const std::size_t nin = in.size() / kExchangeDoubles;
+  const int nex = exchange_doubles(p), nb = border_doubles(p);
+  const std::size_t nin = in.size() / nex;
   p.n_local = keep;
   p.n_ghost = 0;
   p.resize(keep + nin);
   for (std::size_t k = 0; k < nin; ++k) {
-    const double* d = &in[k * kExchangeDoubles];
+    const double* d = &in[k * nex];
     const std::size_t i = keep + k;
     unpack_border_fields(d, p, i);
-    p.f[i] = unpack_vec(d + 15);
-    p.torque[i] = unpack_vec(d + 18);
+    p.f[i] = unpack_vec(d + nb);
+    p.torque[i] = unpack_vec(d + nb + 3);
   }
   p.n_local = keep + nin;
   for (std::size_t k = 0; k + kRecordDoubles < hin.size() + 1; k += kRecordDoubles + 1) {
@@ -214,18 +246,19 @@ void SlabDecomposition::borders(Particles& p, double width) {
   }
   auto send_border = [&](const std::vector<int>& list, int to, int from, std::size_t& nrecv) {
     std::vector<double> s;
-    s.reserve(list.size() * kBorderDoubles);
+    const int nb = border_doubles(p);
+    s.reserve(list.size() * nb);
     for (int i : list) pack_border_fields(s, p, static_cast<std::size_t>(i));
     int ns = static_cast<int>(s.size()), nr = 0;
     MPI_Sendrecv(&ns, 1, MPI_INT, to, 1, &nr, 1, MPI_INT, from, 1, comm_, MPI_STATUS_IGNORE);
     std::vector<double> r(nr);
     MPI_Sendrecv(s.data(), ns, MPI_DOUBLE, to, 2, r.data(), nr, MPI_DOUBLE, from, 2, comm_,
                  MPI_STATUS_IGNORE);
-    nrecv = r.size() / kBorderDoubles;
+    nrecv = r.size() / nb;
     const std::size_t base = p.size();
     p.resize(base + nrecv);
     for (std::size_t k = 0; k < nrecv; ++k) {
-      unpack_border_fields(&r[k * kBorderDoubles], p, base + k);
+      unpack_border_fields(&r[k * nb], p, base + k);
     }
     p.n_ghost += nrecv;
   };
@@ -239,7 +272,10 @@ void SlabDecomposition::borders(Particles& p, double width) {
 
 void SlabDecomposition::pack_forward(const Particles& p, const std::vector<int>& list) {
   sbuf_.clear();
-  for (int i : list) pack_vec(sbuf_, p.x[i]), pack_vec(sbuf_, p.v[i]), pack_vec(sbuf_, p.omega[i]);
+  for (int i : list) {
+    pack_vec(sbuf_, p.x[i]), pack_vec(sbuf_, p.v[i]), pack_vec(sbuf_, p.omega[i]);
+    if (p.shaped) pack_quat(sbuf_, p.q[i]);
+  }
 }
 
 void SlabDecomposition::forward(Particles& p) {
@@ -248,14 +284,16 @@ void SlabDecomposition::forward(Particles& p) {
   std::size_t base = p.n_local;
   auto swap = [&](const std::vector<int>& list, int to, int from, std::size_t nrecv) {
     pack_forward(p, list);
-    rbuf_.resize(nrecv * kForwardDoubles);
+    const int nf = forward_doubles(p);
+    rbuf_.resize(nrecv * nf);
     MPI_Sendrecv(sbuf_.data(), static_cast<int>(sbuf_.size()), MPI_DOUBLE, to, 3, rbuf_.data(),
                  static_cast<int>(rbuf_.size()), MPI_DOUBLE, from, 3, comm_, MPI_STATUS_IGNORE);
     for (std::size_t k = 0; k < nrecv; ++k) {
-      const double* d = &rbuf_[k * kForwardDoubles];
+      const double* d = &rbuf_[k * nf];
       p.x[base + k] = unpack_vec(d);
       p.v[base + k] = unpack_vec(d + 3);
       p.omega[base + k] = unpack_vec(d + 6);
+      if (p.shaped) p.q[base + k] = unpack_quat(d + 9);
     }
     base += nrecv;
   };

@@ -1,8 +1,11 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <random>
 #include <sstream>
 
+#include "core/clump_fill.hpp"
+#include "core/rigid_body.hpp"
 #include "engine/insertion.hpp"
 #include "io/stl_reader.hpp"
 #include "scenes/scene.hpp"
@@ -194,6 +197,8 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
   double rmin = 1e300, rmax = 0;
   int k = 0;
   std::vector<InsertionSpec> specs;
+  ShapeTable shapes;
+  std::vector<int> spec_shape;  // per insertion: shape index or -1
   for (const InputNode& in : root.list("insertion")) {
     InsertionSpec s;
     const std::string mat = in.string("material");
@@ -205,7 +210,44 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
     s.count = in.integer("count", 0);
     if (in.has("count") && s.count <= 0) in.fail("count", "must be > 0");
     s.total_mass = in.positive("mass", 0.0);
-    if (in.has("radius") && in.raw()["radius"].IsMap()) {
+    // Non-spherical seeds: `shape` instead of `radius`.
+    int shape_index = -1;
+    bool random_orientation = true;
+    if (const auto sh = in.optional_child("shape")) {
+      if (in.has("radius")) in.fail("radius", "give either 'radius' or 'shape', not both");
+      Shape shape;
+      const std::string type = sh->choice("type", {"multisphere", "ellipsoid"});
+      shape.axes = sh->vec3("semi_axes");
+      if ((shape.axes.array() <= 0).any()) sh->fail("semi_axes", "every semi-axis must be > 0");
+      shape.volume = ellipsoid_volume(shape.axes);
+      if (type == "multisphere") {
+        shape.kind = ShapeKind::multisphere;
+        const long long k = sh->integer("spheres");
+        if (k > kMaxSubSpheres)
+          sh->fail("spheres", "at most " + std::to_string(kMaxSubSpheres) + " spheres per body");
+        try {
+          const ClumpTemplate t = fill_ellipsoid(shape.axes, static_cast<int>(k));
+          shape.spheres = t.spheres;
+          shape.bounding_radius = t.bounding_radius;
+        } catch (const std::invalid_argument& e) {
+          sh->fail("spheres", e.what());
+        }
+      } else {
+        sh->fail("type",
+                 "true ellipsoid contact is not available in this build yet; use multisphere");
+      }
+      random_orientation = sh->choice("orientation", {"random", "aligned"}, "random") == "random";
+      sh->finish();
+      shape.name = "shape" + std::to_string(shapes.shapes.size());
+      shape_index = static_cast<int>(shapes.shapes.size());
+      s.radius_mean = s.radius_min = s.radius_max = shape.bounding_radius;
+      shapes.shapes.push_back(shape);
+      // A mass target counts bodies (the bounding sphere is heavier).
+      if (s.count == 0) {
+        s.count = static_cast<long long>(std::ceil(s.total_mass / (s.density * shape.volume)));
+        s.total_mass = 0;
+      }
+    } else if (in.has("radius") && in.raw()["radius"].IsMap()) {
       const InputNode r = in.child("radius");
       s.radius_mean = r.positive("mean");
       s.radius_std = r.in_range("std", 0.0, 0.0, 1e9, false, true);
@@ -259,10 +301,32 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
       next_gid += r.inserted;
       count += r.inserted;
       mass += r.mass;
-      if (rank == 0)
+      if (shape_index >= 0) {
+        // Bodies at the bounding spheres' sites (so they start apart), with
+        // uniformly random orientations (Shoemake's method) from the seed.
+        const Shape& shape = shapes.shapes[shape_index];
+        const double m = s.density * shape.volume;
+        const Vec3 inertia = ellipsoid_principal_inertia(m, shape.axes);
+        std::mt19937_64 rng(s.seed ^ 0x5eedULL);
+        std::uniform_real_distribution<double> u01(0.0, 1.0);
+        for (std::size_t i = 0; i < tmp.n_local; ++i) {
+          Quat q = Quat::Identity();
+          if (random_orientation) {
+            const double u1 = u01(rng), u2 = 2 * M_PI * u01(rng), u3 = 2 * M_PI * u01(rng);
+            q = Quat(std::sqrt(u1) * std::cos(u3), std::sqrt(1 - u1) * std::sin(u2),
+                     std::sqrt(1 - u1) * std::cos(u2), std::sqrt(u1) * std::sin(u3));
+          }
+          if (rank == 0)
+            particles.add_body(tmp.gid[i], tmp.material[i], shape_index, shape.bounding_radius, m,
+                               inertia, tmp.x[i], q, tmp.v[i]);
+        }
+        mass += m * tmp.n_local - r.mass;  // the body's mass, not its bounding sphere's
+      } else if (rank == 0) {
         for (std::size_t i = 0; i < tmp.n_local; ++i)
           particles.add_sphere(tmp.gid[i], tmp.material[i], tmp.radius[i], s.density, tmp.x[i],
                                tmp.v[i]);
+      }
+      spec_shape.push_back(shape_index);
       specs.push_back(s);
     } catch (const InputError&) {
       throw;
@@ -287,9 +351,13 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
 
   // Time step: Rayleigh step of the stiffest, smallest particle.
   double t_r = 1e300;
-  for (const InsertionSpec& s : specs) {
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    const InsertionSpec& s = specs[k];
     const Material& m = mats.material(s.material);
-    const double r0 = s.radius_std > 0 ? s.radius_min : s.radius_mean;
+    double r0 = s.radius_std > 0 ? s.radius_min : s.radius_mean;
+    // Clumps: the smallest sub-sphere (conservative: it carries the body's mass).
+    if (spec_shape[k] >= 0)
+      for (const SubSphere& ss : shapes.shapes[spec_shape[k]].spheres) r0 = std::min(r0, ss.radius);
     t_r = std::min(t_r, rayleigh_time_step(r0, m.density, m.youngs_modulus, m.poisson));
   }
   plan.rayleigh_dt = t_r;
@@ -327,6 +395,7 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
   scene.sim = std::make_unique<Simulation>(comm, cfg, mats);
   scene.sim->particles = std::move(particles);
   scene.sim->walls = std::move(walls);
+  scene.sim->shapes = shapes;
 
   // Memory: particle arrays (~ 15 doubles + 3 ints) + ~8 neighbour pairs of
   // (2 ints + spring + flag) per particle, x3 for vector growth and ghosts.

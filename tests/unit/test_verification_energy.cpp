@@ -139,11 +139,13 @@ TEST(Equilibrium, PouredPileOverlapBelowOnePercent) {
   int id = 0;
   for (int k = 0; id < 500; ++k)
     for (int i = 0; i < 7 && id < 500; ++i)
-      for (int j = 0; j < 7 && id < 500; ++j)
-        sim->particles.add_sphere(id++, 0, kR, kSeed.rho,
-                                  Vec3(-0.012 + 0.004 * i + 1e-4 * ((id * 7) % 3 - 1),
+      for (int j = 0; j < 7 && id < 500; ++j) {
+        const int g = id++;  // (one statement: the argument order is unspecified)
+        sim->particles.add_sphere(g, 0, kR, kSeed.rho,
+                                  Vec3(-0.012 + 0.004 * i + 1e-4 * ((g * 7) % 3 - 1),
                                        -0.012 + 0.004 * j, kR + 0.0002 + 0.004 * k),
                                   Vec3::Zero());
+      }
   sim->setup();
   double worst_pour = 0;
   const long long steps = static_cast<long long>(0.3 / sim->config().dt);
