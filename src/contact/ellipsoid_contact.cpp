@@ -1,0 +1,462 @@
+// Ellipsoid contact geometry: support-function (separating-axis) formulation,
+// maximised by a safeguarded Newton iteration on the unit sphere (or on a
+// great circle for the edge features of a triangle). See the header and
+// docs/contact.md.
+#include "contact/ellipsoid_contact.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace seeddem {
+namespace {
+
+constexpr int kMaxIter = 60;
+// Newton steps (radians) below this end the iteration: the step just taken
+// leaves an error of order kStepTol^2 in the normal, ~1e-14 rad, and ~1e-28
+// (relative) in s: far below the 1e-12 relative target on s.
+constexpr double kStepTol = 1e-7;
+// Tangential gradient of s below kGradTol * scale: stationary; the normal is
+// then within ~kGradTol rad of the maximiser and s within ~1e-20 relative.
+constexpr double kGradTol = 1e-10;
+
+Mat3 rotation(const Quat& q) { return q.normalized().toRotationMatrix(); }
+
+Mat3 shape_matrix(const Ellipsoid& e) {
+  const Mat3 R = rotation(e.q);
+  return R * e.axes.cwiseProduct(e.axes).asDiagonal() * R.transpose();
+}
+
+Vec3 any_perpendicular(const Vec3& n) {
+  const Vec3 a = n.cwiseAbs();
+  Vec3 e = Vec3::UnitX();
+  if (a.y() <= a.x() && a.y() <= a.z())
+    e = Vec3::UnitY();
+  else if (a.z() <= a.x() && a.z() <= a.y())
+    e = Vec3::UnitZ();
+  return n.cross(e).normalized();
+}
+
+// F(n) = h_a(n) [+ h_b(n)] - n.d, the negative separation -s(n). Mb == null:
+// body b is a point or (with `axis`) a line along `axis` through the point;
+// then n is kept normal to the axis.
+struct Problem {
+  const Mat3* Ma = nullptr;
+  const Mat3* Mb = nullptr;
+  Vec3 d = Vec3::Zero();
+  const Vec3* axis = nullptr;
+  double scale = 1;  // length scale of the tolerances (largest semi-axis)
+};
+
+double value(const Problem& p, const Vec3& n) {
+  double F = std::sqrt(n.dot(*p.Ma * n)) - n.dot(p.d);
+  if (p.Mb) F += std::sqrt(n.dot(*p.Mb * n));
+  return F;
+}
+
+struct Solve {
+  Vec3 n;
+  double F;
+  int iters = 0;
+  bool converged = false;
+};
+
+// Adds sqrt(n^T M n), its gradient and Hessian.
+void add_norm(const Mat3& M, const Vec3& n, double& F, Vec3& g, Mat3& H) {
+  const Vec3 Mn = M * n;
+  const double q = n.dot(Mn), f = std::sqrt(q);
+  F += f;
+  g += Mn / f;
+  H += M / f - Mn * Mn.transpose() / (q * f);
+}
+
+// Minimises F over unit n (over n normal to p.axis if given) from n0.
+// Tangent-plane Newton: with F 1-homogeneous, the tangential gradient is
+// T^T grad F and the tangential Hessian T^T Hess F T - F I. Non-positive
+// Hessians (possible when F > 0, i.e. overlap) are shifted; every step is
+// length-limited and backtracked on F.
+Solve minimise(const Problem& p, const Vec3& n0) {
+  Solve r;
+  Vec3 n = n0.normalized();
+  if (p.axis) n = (n - n.dot(*p.axis) * *p.axis).normalized();
+  double F = value(p, n);
+  const double gtol = kGradTol * p.scale;
+  for (int it = 0; it < kMaxIter; ++it) {
+    double Fh = 0;
+    Vec3 g = -p.d;
+    Mat3 H = Mat3::Zero();
+    add_norm(*p.Ma, n, Fh, g, H);
+    if (p.Mb) add_norm(*p.Mb, n, Fh, g, H);
+    Fh -= n.dot(p.d);
+    Vec3 step;
+    bool newton = true;
+    if (p.axis) {
+      const Vec3 t = p.axis->cross(n).normalized();
+      const double gt = t.dot(g), ht = t.dot(H * t) - Fh;
+      if (std::abs(gt) <= gtol) {
+        r.converged = true;
+        break;
+      }
+      double u;
+      if (ht > 1e-12 * p.scale) {
+        u = -gt / ht;
+      } else {
+        newton = false;
+        u = gt > 0 ? -0.25 : 0.25;
+      }
+      u = std::clamp(u, -0.5, 0.5);
+      step = u * t;
+    } else {
+      const Vec3 t1 = any_perpendicular(n), t2 = n.cross(t1);
+      const double g1 = t1.dot(g), g2 = t2.dot(g);
+      if (std::hypot(g1, g2) <= gtol) {
+        r.converged = true;
+        break;
+      }
+      const Vec3 Ht1 = H * t1, Ht2 = H * t2;
+      double a = t1.dot(Ht1) - Fh, b = t1.dot(Ht2), c = t2.dot(Ht2) - Fh;
+      const double mean = 0.5 * (a + c), rad = std::hypot(0.5 * (a - c), b);
+      const double lmin = mean - rad;
+      if (lmin <= 1e-12 * p.scale) {
+        // Indefinite: shift to a positive definite model (a damped step).
+        newton = false;
+        const double shift = -lmin + 0.1 * p.scale;
+        a += shift;
+        c += shift;
+      }
+      const double det = a * c - b * b;
+      double u1 = -(c * g1 - b * g2) / det, u2 = -(a * g2 - b * g1) / det;
+      const double len = std::hypot(u1, u2);
+      if (len > 0.5) {
+        u1 *= 0.5 / len;
+        u2 *= 0.5 / len;
+      }
+      step = u1 * t1 + u2 * t2;
+    }
+    // Backtracking: accept a step that does not increase F beyond rounding.
+    Vec3 nn;
+    double Fn = F;
+    bool accepted = false;
+    for (int k = 0; k < 40; ++k) {
+      nn = (n + step).normalized();
+      if (p.axis) nn = (nn - nn.dot(*p.axis) * *p.axis).normalized();
+      Fn = value(p, nn);
+      if (Fn <= F + 1e-15 * p.scale) {
+        accepted = true;
+        break;
+      }
+      step *= 0.5;
+      newton = false;
+    }
+    ++r.iters;
+    if (!accepted) {  // stationary to rounding
+      r.converged = true;
+      break;
+    }
+    n = nn;
+    F = Fn;
+    if (newton && step.norm() < kStepTol) {
+      r.converged = true;
+      break;
+    }
+  }
+  r.n = n;
+  r.F = F;
+  return r;
+}
+
+// Starts the iteration from the best of the given directions, then, if the
+// iteration did not converge, from a few more (the principal axes).
+Solve solve(const Problem& p, const Vec3* starts, int nstarts, const Mat3* Ra, const Mat3* Rb) {
+  Vec3 best = starts[0];
+  double Fbest = value(p, best.normalized());
+  for (int i = 1; i < nstarts; ++i) {
+    const double F = value(p, starts[i].normalized());
+    if (F < Fbest) {
+      Fbest = F;
+      best = starts[i];
+    }
+  }
+  Solve r = minimise(p, best);
+  if (r.converged) return r;
+  int iters = r.iters;
+  for (const Mat3* R : {Ra, Rb}) {
+    if (!R) continue;
+    for (int k = 0; k < 3; ++k) {
+      for (double sgn : {1.0, -1.0}) {
+        Vec3 s = sgn * R->col(k);
+        if (p.axis) {
+          s -= s.dot(*p.axis) * *p.axis;
+          if (s.norm() < 1e-6) continue;
+        }
+        Solve t = minimise(p, s);
+        iters += t.iters;
+        if ((t.converged && !r.converged) || (t.converged == r.converged && t.F < r.F)) r = t;
+      }
+    }
+  }
+  r.iters = iters;
+  return r;
+}
+
+// Hertz' equivalent radius (R' R'')^(1/2) from the relative curvature tensor
+// K on the tangent plane normal to n: 1/sqrt(det(T^T K T)). The curvature
+// tensor of an ellipsoid at the point with outward normal m is h(m) M^{-1}
+// restricted to the tangent plane (second fundamental form of x^T M^-1 x = 1).
+double equivalent_radius(const Mat3& K, const Vec3& n) {
+  const Vec3 t1 = any_perpendicular(n), t2 = n.cross(t1);
+  const double a = t1.dot(K * t1), b = t1.dot(K * t2), c = t2.dot(K * t2);
+  const double det = a * c - b * b;
+  return det > 0 ? 1.0 / std::sqrt(det) : 0.0;
+}
+
+// Closest point of triangle abc to p (Ericson, Real-Time Collision Detection,
+// 5.1.5); *region (if given) is its Voronoi feature: vertex a, b, c -> 0, 1, 2,
+// edge ab, bc, ca -> 3, 4, 5, face -> 6.
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                         int* region = nullptr) {
+  int dummy;
+  int& reg = region ? *region : dummy;
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  reg = 0;
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  reg = 1;
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  reg = 3;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + (d1 / (d1 - d3)) * ab;
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  reg = 2;
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  reg = 5;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + (d2 / (d2 - d6)) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  reg = 4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+  reg = 6;
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+}  // namespace
+
+double ellipsoid_support(const Ellipsoid& e, const Vec3& n) {
+  return std::sqrt(n.dot(shape_matrix(e) * n));
+}
+
+Vec3 ellipsoid_support_point(const Ellipsoid& e, const Vec3& n) {
+  const Vec3 Mn = shape_matrix(e) * n;
+  return e.center + Mn / std::sqrt(n.dot(Mn));
+}
+
+double ellipsoid_curvature_radius(const Ellipsoid& e, const Vec3& n) {
+  const Vec3 u = n.normalized();
+  return e.axes.prod() / u.dot(shape_matrix(e) * u);
+}
+
+EllipsoidContact ellipsoid_ellipsoid(const Ellipsoid& a, const Ellipsoid& b, Vec3* warm) {
+  EllipsoidContact out;
+  const Vec3 d = a.center - b.center;
+  const double dist = d.norm();
+  const double ra = a.axes.maxCoeff(), rb = b.axes.maxCoeff();
+  const Vec3 dhat = dist > 0 ? Vec3(d / dist) : Vec3(Vec3::UnitZ());
+  if (dist > ra + rb) {  // bounding spheres apart: no iteration
+    out.normal = dhat;
+    out.overlap = -(dist - ra - rb);
+    out.point = 0.5 * ((a.center - ra * dhat) + (b.center + rb * dhat));
+    return out;
+  }
+  const Mat3 Ra = rotation(a.q), Rb = rotation(b.q);
+  const Mat3 Ma = Ra * a.axes.cwiseProduct(a.axes).asDiagonal() * Ra.transpose();
+  const Mat3 Mb = Rb * b.axes.cwiseProduct(b.axes).asDiagonal() * Rb.transpose();
+  Problem p;
+  p.Ma = &Ma;
+  p.Mb = &Mb;
+  p.d = d;
+  p.scale = std::max(ra, rb);
+  // Starting directions: the warm normal, the centre line, and the direction
+  // (Ma + Mb)^-1 d (exact for spheres, good for near-parallel ellipsoids).
+  std::array<Vec3, 3> starts;
+  int ns = 0;
+  if (warm && warm->allFinite() && warm->norm() > 0.5) starts[ns++] = *warm;
+  starts[ns++] = dhat;
+  const Vec3 pw = (Ma + Mb).ldlt().solve(d);
+  if (pw.norm() > 0) starts[ns++] = pw;
+  const Solve r = solve(p, starts.data(), ns, &Ra, &Rb);
+  const Vec3& n = r.n;
+  const Vec3 Man = Ma * n, Mbn = Mb * n;
+  const double fa = std::sqrt(n.dot(Man)), fb = std::sqrt(n.dot(Mbn));
+  out.normal = n;
+  out.overlap = r.F;
+  out.touching = r.F > 0;
+  out.point = 0.5 * ((a.center - Man / fa) + (b.center + Mbn / fb));
+  const Mat3 K =
+      fa * (Ra * a.axes.cwiseProduct(a.axes).cwiseInverse().asDiagonal() * Ra.transpose()) +
+      fb * (Rb * b.axes.cwiseProduct(b.axes).cwiseInverse().asDiagonal() * Rb.transpose());
+  out.r_eff = equivalent_radius(K, n);
+  out.iterations = r.iters;
+  if (warm) *warm = n;
+  return out;
+}
+
+EllipsoidContact ellipsoid_plane(const Ellipsoid& a, const Vec3& p, const Vec3& nrm) {
+  EllipsoidContact out;
+  const Vec3 Mn = shape_matrix(a) * nrm;
+  const double f = std::sqrt(nrm.dot(Mn));
+  const double s = nrm.dot(a.center - p) - f;
+  out.normal = nrm;
+  out.overlap = -s;
+  out.touching = s < 0;
+  out.point = a.center - Mn / f - 0.5 * s * nrm;
+  out.r_eff = a.axes.prod() / (f * f);
+  return out;
+}
+
+EllipsoidContact ellipsoid_triangle(const Ellipsoid& a, const Vec3& v0, const Vec3& v1,
+                                    const Vec3& v2, Vec3* warm) {
+  EllipsoidContact out;
+  const Vec3& c = a.center;
+  const double rmax = a.axes.maxCoeff();
+  const std::array<Vec3, 3> v{v0, v1, v2};
+  // Bounding sphere against the triangle: no iteration.
+  const Vec3 cp = closest_on_triangle(c, v0, v1, v2);
+  const double dc = (c - cp).norm();
+  if (dc > rmax) {
+    out.normal = (c - cp) / dc;
+    out.overlap = -(dc - rmax);
+    out.point = cp + 0.5 * (dc - rmax) * out.normal;
+    return out;
+  }
+  const Mat3 M = shape_matrix(a);
+  Vec3 nf = (v1 - v0).cross(v2 - v0);
+  const double area2 = nf.norm();
+  const bool has_face = area2 > 1e-14 * rmax * rmax;
+  auto s_tri = [&](const Vec3& n) {  // separation along n (triangle -> ellipsoid)
+    const double hv = std::max({n.dot(v0), n.dot(v1), n.dot(v2)});
+    return n.dot(c) - std::sqrt(n.dot(M * n)) - hv;
+  };
+  auto finish = [&](const Vec3& n, double s, int iters) {
+    const Vec3 Mn = M * n;
+    const double f = std::sqrt(n.dot(Mn));
+    out.normal = n;
+    out.overlap = -s;
+    out.touching = s < 0;
+    out.point = c - Mn / f - 0.5 * s * n;
+    out.r_eff = a.axes.prod() / (f * f);
+    out.iterations = iters;
+    if (warm) *warm = n;
+    return out;
+  };
+  Vec3 nface = Vec3::Zero();
+  double sface = -1e300;
+  if (has_face) {
+    nf /= area2;
+    nface = nf.dot(c - v0) >= 0 ? nf : Vec3(-nf);
+    const Vec3 low = c - M * nface / std::sqrt(nface.dot(M * nface));
+    bool inside = true;
+    for (int i = 0; i < 3; ++i)
+      inside = inside && (v[(i + 1) % 3] - v[i]).cross(low - v[i]).dot(nf) >= 0;
+    sface = s_tri(nface);
+    if (inside) return finish(nface, sface, 0);
+  }
+  // Edge and vertex features. Each feature's own separating-axis problem is
+  // solved (edge: n normal to the edge, the ellipsoid against the edge's
+  // line; vertex: point-ellipsoid) and checked for validity, i.e. that the
+  // feature is what the whole triangle presents along n (edge: the contact
+  // foot inside the segment and the third vertex not beyond the edge along
+  // n; vertex: no other vertex beyond it along n). A valid feature optimum
+  // is a stationary point of the triangle's separation; separated bodies
+  // have one only (concavity), so it is the answer. The feature tried first
+  // is the Voronoi region of the lowest point, then the one its failure
+  // points to; if neither is valid, every feature is solved and the largest
+  // separation (evaluated with the whole triangle) wins.
+  const Mat3 R = rotation(a.q);
+  const bool use_warm = warm && warm->allFinite() && warm->norm() > 0.5;
+  const double tol = 1e-9 * rmax;
+  int iters = 0;
+  struct Candidate {
+    Vec3 n;
+    double s;
+    bool valid;
+    int next;  // feature to try if invalid (-1: none)
+  };
+  // Features: vertex i -> i, edge v[i]v[i+1] -> 3 + i.
+  auto solve_feature = [&](int f) {
+    Problem p;
+    p.Ma = &M;
+    p.scale = rmax;
+    std::array<Vec3, 2> starts;
+    int ns = 0;
+    Candidate cand{Vec3::UnitZ(), -1e300, false, -1};
+    if (f >= 3) {
+      const int i = f - 3, j = (i + 1) % 3, k = (i + 2) % 3;
+      const Vec3 e = v[j] - v[i];
+      const double len = e.norm();
+      if (len <= 1e-12 * rmax) {
+        cand.next = i;
+        return cand;
+      }
+      const Vec3 axis = e / len;
+      p.axis = &axis;
+      p.d = c - v[i];
+      const Vec3 s0 = p.d - p.d.dot(axis) * axis;
+      starts[ns++] = s0.norm() > 1e-12 * rmax ? Vec3(s0) : any_perpendicular(axis);
+      if (use_warm) {
+        const Vec3 w = *warm - warm->dot(axis) * axis;
+        if (w.norm() > 1e-3) starts[ns++] = w;
+      }
+      const Solve r = solve(p, starts.data(), ns, &R, nullptr);
+      iters += r.iters;
+      const Vec3 foot = c - M * r.n / std::sqrt(r.n.dot(M * r.n)) + r.F * r.n;
+      const double lambda = (foot - v[i]).dot(axis) / len;
+      cand.n = r.n;
+      cand.s = s_tri(r.n);
+      const bool third_ok = r.n.dot(v[k] - v[i]) <= tol;
+      cand.valid = lambda >= -1e-9 && lambda <= 1 + 1e-9 && third_ok;
+      cand.next = lambda < 0 ? i : lambda > 1 ? j : -1;
+      return cand;
+    }
+    const int i = f;
+    p.d = c - v[i];
+    starts[ns++] = p.d.norm() > 1e-12 * rmax ? Vec3(p.d) : Vec3(Vec3::UnitZ());
+    if (use_warm) starts[ns++] = *warm;
+    const Solve r = solve(p, starts.data(), ns, &R, nullptr);
+    iters += r.iters;
+    cand.n = r.n;
+    cand.s = s_tri(r.n);
+    const int j = (i + 1) % 3, k = (i + 2) % 3;
+    const bool j_ok = r.n.dot(v[j] - v[i]) <= tol, k_ok = r.n.dot(v[k] - v[i]) <= tol;
+    cand.valid = j_ok && k_ok;
+    // The vertex beyond it along n names the edge to try next.
+    cand.next = !j_ok ? 3 + i : !k_ok ? 3 + k : -1;
+    return cand;
+  };
+  int f = 0;
+  if (has_face)
+    closest_on_triangle(c - M * nface / std::sqrt(nface.dot(M * nface)), v0, v1, v2, &f);
+  for (int attempt = 0; attempt < 2 && f >= 0 && f < 6; ++attempt) {
+    const Candidate cand = solve_feature(f);
+    if (cand.valid) {
+      return cand.s >= sface ? finish(cand.n, cand.s, iters) : finish(nface, sface, iters);
+    }
+    f = cand.next;
+  }
+  Vec3 nbest = nface;
+  double sbest = sface;
+  for (int g = 0; g < 6; ++g) {
+    const Candidate cand = solve_feature(g);
+    if (cand.s > sbest) {
+      sbest = cand.s;
+      nbest = cand.n;
+    }
+  }
+  return finish(nbest, sbest, iters);
+}
+
+}  // namespace seeddem

@@ -1,0 +1,73 @@
+#pragma once
+// Contact geometry of triaxial ellipsoids (rice seeds), pure functions: no
+// engine state. docs/contact.md "Ellipsoids: contact geometry" gives the
+// algorithm, the choice of the Hertz radius and the measured accuracy.
+//
+// Formulation (separating axis / support functions). For a unit direction n
+// pointing from body b towards body a, the signed separation of two convex
+// bodies along n is
+//     s(n) = n.(c_a - c_b) - h_a(n) - h_b(n),   h(n) = sqrt(n^T M n),
+// with M = R diag(axes^2) R^T (an ellipsoid is centrally symmetric, so
+// h_a(-n) = h_a(n)). max over unit n of s(n) is the distance between the
+// bodies when they are apart and minus the penetration depth (the minimum
+// translation distance) when they overlap; the maximiser is the common
+// normal. It is found by a safeguarded Newton iteration on the sphere.
+#include "core/vec.hpp"
+
+namespace seeddem {
+
+struct Ellipsoid {
+  Vec3 center;
+  Quat q;     // body -> world rotation (normalised internally)
+  Vec3 axes;  // semi-axes along body x, y, z (all > 0)
+};
+
+struct EllipsoidContact {
+  bool touching = false;
+  Vec3 normal = Vec3::Zero();  // unit, from body b (or the wall) towards body a
+  double overlap = 0;          // > 0 when touching (penetration depth), else -(gap)
+  Vec3 point = Vec3::Zero();   // contact point (world): midpoint of the two support points
+  double r_eff = 0;            // Hertz R* (see ellipsoid_ellipsoid / docs/contact.md)
+  int iterations = 0;          // diagnostics: Newton steps taken (0 on the fast paths)
+};
+
+// Support function h(n) = max_{x in E} n.x - n.center = sqrt(n^T M n). n need
+// not be unit (h is positively homogeneous of degree 1).
+double ellipsoid_support(const Ellipsoid& e, const Vec3& n);
+// The surface point where the outward normal is n: center + M n / h(n).
+Vec3 ellipsoid_support_point(const Ellipsoid& e, const Vec3& n);
+// Gaussian-curvature radius 1/sqrt(K) of the surface at the support point in
+// direction n: K = h(n)^4 / (a b c)^2, so the radius is a b c / (n^T M n) for
+// unit n. At the tip of axis a it is b c / a.
+double ellipsoid_curvature_radius(const Ellipsoid& e, const Vec3& n);
+
+// Pair contact. `warm` (in/out, may be null) is the last step's normal: it is
+// used as a starting direction and overwritten with the new normal whenever
+// the iteration ran. Pairs whose bounding spheres (radius = largest semi-axis)
+// are apart return at once with touching = false and overlap = -(|c_a - c_b|
+// - max_a - max_b), a lower bound of the gap; otherwise the overlap or gap is
+// exact to the solver tolerance. r_eff is Hertz' equivalent radius
+// (R' R'')^(1/2) of the relative principal curvatures 1/R', 1/R'' (the
+// eigenvalues of the sum of the two curvature tensors on the common tangent
+// plane); r_a r_b / (r_a + r_b) for spheres.
+EllipsoidContact ellipsoid_ellipsoid(const Ellipsoid& a, const Ellipsoid& b, Vec3* warm = nullptr);
+
+// Half-space wall: plane through p with unit normal nrm pointing into the
+// free side. normal = nrm, r_eff = the ellipsoid's Gaussian radius at its
+// lowest point.
+EllipsoidContact ellipsoid_plane(const Ellipsoid& a, const Vec3& p, const Vec3& nrm);
+
+// Triangle (mesh facet) v0, v1, v2, treated as a thin two-sided convex body:
+// the normal points from the triangle towards the ellipsoid, on the side of
+// the facet plane where the ellipsoid's centre is (an engine that wants a
+// one-sided wall drops contacts whose normal has a negative component along
+// the facet normal). Face region (the ellipsoid's lowest point relative to the
+// facet plane projects inside the triangle): the plane contact with the facet
+// normal. Otherwise the separating-axis maximum over the edge (n normal to
+// the edge) and vertex (point-ellipsoid) features. r_eff is the ellipsoid's
+// Gaussian radius at its contact point for all three features (the facet is
+// taken as locally flat, as LIGGGHTS does for spheres on mesh edges/corners).
+EllipsoidContact ellipsoid_triangle(const Ellipsoid& a, const Vec3& v0, const Vec3& v1,
+                                    const Vec3& v2, Vec3* warm = nullptr);
+
+}  // namespace seeddem
