@@ -540,10 +540,27 @@ TEST(EllipsoidContact, WarmStartAgreesAndConvergesInFewSteps) {
     cold_total += cc.iterations;
     warm_max = std::max(warm_max, cw.iterations);
   }
+  // Triangle edge and vertex contacts: same with and without warm start.
+  int tri_warm = 0, tri_cold = 0;
+  for (int k = 0; k < 100; ++k) {
+    const Vec3 v0(0, 0, 0), v1(12, 0, 0), v2(0, 12, 0);
+    Ellipsoid e = rice(Vec3(k % 2 ? 6.0 : -0.8, -0.3 - 0.01 * k, 0), random_quat(g));
+    e.center.z() = h(shape(e), Vec3::UnitZ()) - 0.1;
+    Vec3 w = Vec3::Zero();
+    ellipsoid_triangle(e, v0, v1, v2, &w);
+    e.q = Quat(Eigen::AngleAxisd(1e-3, random_unit(g))) * e.q;
+    e.center += 1e-4 * random_unit(g);
+    const EllipsoidContact cw = ellipsoid_triangle(e, v0, v1, v2, &w);
+    const EllipsoidContact cc = ellipsoid_triangle(e, v0, v1, v2);
+    EXPECT_NEAR(cw.overlap, cc.overlap, 1e-12);
+    EXPECT_LT(angle(cw.normal, cc.normal), 1e-8);
+    tri_warm += cw.iterations;
+    tri_cold += cc.iterations;
+  }
   std::printf(
       "[ellipsoid warm start] Newton steps after a 1e-3 rad / 1e-4 mm step: warm mean %.2f max "
-      "%d, cold mean %.2f\n",
-      warm_total / 200.0, warm_max, cold_total / 200.0);
+      "%d, cold mean %.2f; triangle edge/vertex contacts: warm mean %.2f, cold mean %.2f\n",
+      warm_total / 200.0, warm_max, cold_total / 200.0, tri_warm / 100.0, tri_cold / 100.0);
 }
 
 TEST(EllipsoidContact, CurvatureRadii) {
@@ -621,10 +638,14 @@ TEST(EllipsoidContact, FastPathAndCostPerCall) {
   volatile double sink = 0;
   auto time_ns = [&](const std::function<double(int)>& f) {
     const int reps = 20000;
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < reps; ++i) sink = sink + f(i % 200);
-    const auto t1 = std::chrono::steady_clock::now();
-    return std::chrono::duration<double, std::nano>(t1 - t0).count() / reps;
+    double best = 1e300;  // best of 5 (the machine is shared)
+    for (int run = 0; run < 5; ++run) {
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int i = 0; i < reps; ++i) sink = sink + f(i % 200);
+      const auto t1 = std::chrono::steady_clock::now();
+      best = std::min(best, std::chrono::duration<double, std::nano>(t1 - t0).count() / reps);
+    }
+    return best;
   };
   const double t_far = time_ns([&](int) { return ellipsoid_ellipsoid(a, far).overlap; });
   const double t_cold = time_ns([&](int k) { return ellipsoid_ellipsoid(A[k], B[k]).overlap; });
