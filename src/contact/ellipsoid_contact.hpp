@@ -46,7 +46,8 @@ double ellipsoid_curvature_radius(const Ellipsoid& e, const Vec3& n);
 // the iteration ran. Pairs whose bounding spheres (radius = largest semi-axis)
 // are apart return at once with touching = false and overlap = -(|c_a - c_b|
 // - max_a - max_b), a lower bound of the gap; otherwise the overlap or gap is
-// exact to the solver tolerance. r_eff is Hertz' equivalent radius
+// exact to the solver tolerance (r_eff is 0 on the fast path). r_eff is Hertz'
+// equivalent radius
 // (R' R'')^(1/2) of the relative principal curvatures 1/R', 1/R'' (the
 // eigenvalues of the sum of the two curvature tensors on the common tangent
 // plane); r_a r_b / (r_a + r_b) for spheres.
@@ -67,6 +68,8 @@ EllipsoidContact ellipsoid_plane(const Ellipsoid& a, const Vec3& p, const Vec3& 
 // the edge) and vertex (point-ellipsoid) features. r_eff is the ellipsoid's
 // Gaussian radius at its contact point for all three features (the facet is
 // taken as locally flat, as LIGGGHTS does for spheres on mesh edges/corners).
+// Fast path: the centre farther from the triangle than the largest semi-axis
+// -> touching = false, overlap = -(that distance - largest semi-axis), r_eff 0.
 EllipsoidContact ellipsoid_triangle(const Ellipsoid& a, const Vec3& v0, const Vec3& v1,
                                     const Vec3& v2, Vec3* warm = nullptr);
 
