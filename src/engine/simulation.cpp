@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "core/rigid_body.hpp"
+#include "engine/sphere_pair.hpp"
 
 namespace seeddem {
 
@@ -40,16 +41,18 @@ void Simulation::setup() {
   // Rigid bodies: every rank has the same shape table, so all agree.
   shaped_ = !shapes.empty();
   multisphere_ = shapes.has_multisphere();
-  if (shapes.has_ellipsoid())
-    throw std::invalid_argument("true ellipsoid particles are not available yet: use multisphere");
+  ellipsoids_ = shapes.has_ellipsoid();
   if (shaped_) {
     particles.enable_shapes();
     rotation_ = true;  // off-centre contacts turn a body even without friction
   }
+  if (ellipsoids_ && multisphere_) sub_.enable_shapes();  // entries carry shape and q
   double rmax = 0.0, rcontact = 0.0;
   for (std::size_t i = 0; i < particles.n_local; ++i) {
     rmax = std::max(rmax, particles.radius[i]);
-    if (!shaped_ || particles.shape[i] < 0) rcontact = std::max(rcontact, particles.radius[i]);
+    if (!shaped_ || particles.shape[i] < 0 ||
+        shapes.shapes[particles.shape[i]].kind == ShapeKind::ellipsoid)
+      rcontact = std::max(rcontact, particles.radius[i]);
   }
   for (const Shape& sh : shapes.shapes)
     for (const SubSphere& ss : sh.spheres) rcontact = std::max(rcontact, ss.radius);
@@ -220,6 +223,7 @@ void Simulation::rebuild() {
   grid_.build(cp.x, cp.size(), sub.lo - Vec3::Constant(margin), sub.hi + Vec3::Constant(margin),
               2.0 * max_contact_radius_ + cfg_.skin);
   pairs_.build(cp, grid_, cfg_.skin, pair_history_, multisphere_ ? kSubShift : 0);
+  if (ellipsoids_) pair_warm_.assign(pairs_.size(), Vec3::Zero());
   build_wall_candidates();
   x_at_build_.assign(cp.x.begin(), cp.x.begin() + cp.n_local);
   wall_pose_at_build_.resize(walls.size());
@@ -390,8 +394,12 @@ void Simulation::build_contact_view() {
   const Particles& p = particles;
   sub_.n_local = sub_.n_ghost = 0;
   std::size_t count = 0, owned = 0;
+  auto entries = [&](std::size_t i) -> std::size_t {
+    if (p.shape[i] < 0 || shapes.shapes[p.shape[i]].kind == ShapeKind::ellipsoid) return 1;
+    return shapes.shapes[p.shape[i]].spheres.size();
+  };
   for (std::size_t i = 0; i < p.size(); ++i) {
-    count += p.shape[i] < 0 ? 1 : shapes.shapes[p.shape[i]].spheres.size();
+    count += entries(i);
     if (i + 1 == p.n_local) owned = count;
   }
   if (p.n_local == 0) owned = 0;
@@ -409,10 +417,14 @@ void Simulation::build_contact_view() {
       sub_.inv_mass[k] = p.inv_mass[i];
       sub_body_[k] = static_cast<int>(i);
       sub_offset_[k] = off;
+      if (sub_.shaped) sub_.shape[k] = -1;
       ++k;
     };
     if (p.shape[i] < 0) {
       add(0, p.radius[i], Vec3::Zero());
+    } else if (shapes.shapes[p.shape[i]].kind == ShapeKind::ellipsoid) {
+      add(0, p.radius[i], Vec3::Zero());
+      sub_.shape[k - 1] = p.shape[i];
     } else {
       const auto& sph = shapes.shapes[p.shape[i]].spheres;
       for (std::size_t s = 0; s < sph.size(); ++s)
@@ -436,10 +448,11 @@ void Simulation::update_contact_view(std::size_t begin, std::size_t end) {
   }
   const std::size_t nk = sub_body_.size();
   for (std::size_t i = begin; i < end; ++i) {
-    if (p.shape[i] < 0) {
+    if (p.shape[i] < 0 || (sub_.shaped && sub_.shape[k] >= 0)) {  // sphere or ellipsoid
       sub_.x[k] = p.x[i];
       sub_.v[k] = p.v[i];
       sub_.omega[k] = p.omega[i];
+      if (sub_.shaped) sub_.q[k] = p.q[i];
       sub_arm_[k].setZero();
       ++k;
       continue;
@@ -488,48 +501,13 @@ void Simulation::compute_forces() {
 }
 
 void Simulation::pair_forces() {
-  Particles& p = contact_view();
-  const std::size_t nlocal = p.n_local;
-  const double dt = cfg_.dt;
-  for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    // The list holds each pair oriented low gid -> high gid, so both ranks
-    // of an owned-ghost pair compute the same numbers and the spring has
-    // one sign convention.
-    const int a = pairs_.first[k], b = pairs_.second[k];
-    const Vec3 d = p.x[a] - p.x[b];
-    const double rsum = p.radius[a] + p.radius[b];
-    const double dist2 = d.squaredNorm();
-    if (dist2 >= rsum * rsum) {
-      if (pairs_.touching[k]) {  // the contact just ended: forget its spring
-        pairs_.touching[k] = 0;
-        pairs_.xi[k].setZero();
-      }
-      continue;
-    }
-    counters_.contacts_started += pairs_.touching[k] == 0;
-    pairs_.touching[k] = 1;
-    const double dist = std::sqrt(dist2);
-    ContactGeometry g;
-    g.normal = d / dist;
-    g.overlap = rsum - dist;
-    g.r_eff = p.radius[a] * p.radius[b] / rsum;
-    g.m_eff = p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]);
-    const double arm_a = p.radius[a] - 0.5 * g.overlap, arm_b = p.radius[b] - 0.5 * g.overlap;
-    g.v_contact = p.v[a] - p.v[b] - (arm_a * p.omega[a] + arm_b * p.omega[b]).cross(g.normal);
-    g.omega_rel = p.omega[a] - p.omega[b];
-    g.arm_a = g.r_eff;
-    const PairCoefficients& c = materials_.coeff(p.material[a], p.material[b]);
-    const ContactResult r = hertz_mindlin(c, g, dt, pairs_.xi[k], cfg_.rolling);
-    const Vec3 nt = g.normal.cross(r.tangential);  // n x F_t
-    if (static_cast<std::size_t>(a) < nlocal) {
-      p.f[a] += r.force;
-      p.torque[a] += -arm_a * nt + r.rolling_torque;
-    }
-    if (static_cast<std::size_t>(b) < nlocal) {
-      p.f[b] -= r.force;
-      p.torque[b] += -arm_b * nt - r.rolling_torque;
-    }
+  if (ellipsoids_) {
+    pair_forces_ellipsoids();
+    return;
   }
+  Particles& p = contact_view();
+  for (std::size_t k = 0; k < pairs_.size(); ++k)
+    sphere_pair_force(p, pairs_, k, materials_, cfg_.dt, cfg_.rolling, counters_.contacts_started);
 }
 
 void Simulation::wall_forces_compute() {
@@ -549,10 +527,16 @@ void Simulation::wall_forces_compute() {
     const Wall& wall = walls[w];
     const Vec3 xb = wall.pose.to_body(p.x[i]);
     const double r = p.radius[i];
+    const bool ell = is_ellipsoid(p, i);
     hits_.clear();
     for (std::size_t k = g0; k < g1; ++k) {
       WallCandidate& c = wall_candidates_[k];
       const Facet& f = wall.facets[c.facet];
+      if (ell) {
+        WallHit hit{k, Vec3::Zero(), Feature::face, 0.0};
+        if (ellipsoid_facet_hit(p, i, wall, f, hit)) hits_.push_back(hit);
+        continue;
+      }
       const ClosestPoint cp = closest_point(f, xb);
       const double overlap =
           f.kind == FacetKind::plane ? r - cp.signed_distance : r - (xb - cp.point).norm();
@@ -581,6 +565,33 @@ void Simulation::wall_forces_compute() {
       WallCandidate& c = wall_candidates_[hit.cand];
       c.touching = 1;
       const Facet& f = wall.facets[c.facet];
+      if (ell) {
+        // Ellipsoid: normal, point and R* from the contact geometry; the
+        // lever arm is the contact point's offset from the centre.
+        ContactGeometry g;
+        g.normal = wall.pose.R * hit.normal_body;
+        g.overlap = hit.overlap;
+        g.r_eff = hit.r_eff;
+        g.m_eff = p.mass[i];
+        const Vec3 point = wall.pose.to_world(hit.contact_body);
+        const Vec3 arm = point - p.x[i];
+        g.v_contact = p.v[i] + p.omega[i].cross(arm) - wall.pose.velocity_at(point);
+        g.omega_rel = p.omega[i] - wall.pose.omega;
+        g.arm_a = hit.r_eff;
+        const PairCoefficients& coef = materials_.coeff(p.material[i], wall.material);
+        const ContactResult res = hertz_mindlin(coef, g, dt, c.xi, cfg_.rolling);
+        p.f[i] += res.force;
+        p.torque[i] += arm.cross(res.force) + res.rolling_torque;
+        wall_force_[w] -= res.force;
+        wall_torque_[w] -= (point - wall.pose.ref).cross(res.force);
+        for (std::size_t q = 0; q < wall.regions.size(); ++q) {
+          const WallRegion& reg = wall.regions[q];
+          if ((hit.contact_body.array() >= reg.lo.array()).all() &&
+              (hit.contact_body.array() <= reg.hi.array()).all())
+            region_force_[w][q] -= res.force;
+        }
+        continue;
+      }
       Vec3 n_body;
       if (f.kind == FacetKind::plane) {
         n_body = f.n;
@@ -644,28 +655,50 @@ double Simulation::kinetic_energy() const {
 }
 
 double Simulation::max_overlap_ratio() const {
-  const Particles& particles = contact_view();
+  const Particles& p = contact_view();
   double m = 0.0;
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     if (!pairs_.touching[k]) continue;
     const int a = pairs_.first[k], b = pairs_.second[k];
-    const double rs = particles.radius[a] + particles.radius[b];
-    const double ov = rs - (particles.x[a] - particles.x[b]).norm();
-    m = std::max(m, ov / std::min(particles.radius[a], particles.radius[b]));
+    const double ov = pair_overlap(p, a, b, nullptr);
+    // Relative to the smaller body's smallest semi-axis (sphere: radius).
+    auto size = [&](int i) {
+      return is_ellipsoid(p, i) ? shapes.shapes[p.shape[i]].axes.minCoeff() : p.radius[i];
+    };
+    m = std::max(m, ov / std::min(size(a), size(b)));
   }
   for (const WallCandidate& c : wall_candidates_) {
     if (!c.touching) continue;
-    m = std::max(m, wall_overlap(c) / particles.radius[c.particle]);
+    const int i = c.particle;
+    const double size =
+        is_ellipsoid(p, i) ? shapes.shapes[p.shape[i]].axes.minCoeff() : p.radius[i];
+    m = std::max(m, wall_overlap(c) / size);
   }
   return decomp_->max(m);
 }
 
+double Simulation::pair_overlap(const Particles& p, int a, int b, double* r_eff) const {
+  if (is_ellipsoid(p, a) || is_ellipsoid(p, b)) {
+    const EllipsoidContact c = ellipsoid_ellipsoid(entry_ellipsoid(p, a), entry_ellipsoid(p, b));
+    if (r_eff) *r_eff = c.r_eff;
+    return c.overlap;
+  }
+  const double rs = p.radius[a] + p.radius[b];
+  if (r_eff) *r_eff = p.radius[a] * p.radius[b] / rs;
+  return rs - (p.x[a] - p.x[b]).norm();
+}
+
 double Simulation::wall_overlap(const WallCandidate& c) const {
-  const Particles& particles = contact_view();
-  const Facet& f = walls[c.wall].facets[c.facet];
-  const Vec3 xb = walls[c.wall].pose.to_body(particles.x[c.particle]);
+  const Particles& p = contact_view();
+  const Wall& wall = walls[c.wall];
+  const Facet& f = wall.facets[c.facet];
+  if (is_ellipsoid(p, c.particle)) {
+    WallHit hit{0, Vec3::Zero(), Feature::face, 0.0};
+    return ellipsoid_facet_hit(p, c.particle, wall, f, hit) ? hit.overlap : 0.0;
+  }
+  const Vec3 xb = wall.pose.to_body(p.x[c.particle]);
   const ClosestPoint cp = closest_point(f, xb);
-  const double r = particles.radius[c.particle];
+  const double r = p.radius[c.particle];
   return f.kind == FacetKind::plane ? r - cp.signed_distance : r - (xb - cp.point).norm();
 }
 
@@ -677,19 +710,26 @@ double Simulation::elastic_energy() const {
     const int a = pairs_.first[k], b = pairs_.second[k];
     const int low = p.gid[a] < p.gid[b] ? a : b;
     if (static_cast<std::size_t>(low) >= p.n_local) continue;  // counted by its owner
-    const double rs = p.radius[a] + p.radius[b];
-    const double ov = rs - (p.x[a] - p.x[b]).norm();
+    double R = 0.0;
+    const double ov = pair_overlap(p, a, b, &R);
     if (ov <= 0) continue;
-    const double R = p.radius[a] * p.radius[b] / rs;
     const auto& c = materials_.coeff(p.material[a], p.material[b]);
     e += 8.0 / 15.0 * c.E_star * std::sqrt(R) * std::pow(ov, 2.5);
   }
   for (const WallCandidate& c : wall_candidates_) {
     if (!c.touching) continue;
-    const double ov = wall_overlap(c), r = p.radius[c.particle];
+    const int i = c.particle;
+    double ov = 0.0, R = p.radius[i];
+    if (is_ellipsoid(p, i)) {
+      WallHit hit{0, Vec3::Zero(), Feature::face, 0.0};
+      if (ellipsoid_facet_hit(p, i, walls[c.wall], walls[c.wall].facets[c.facet], hit))
+        ov = hit.overlap, R = hit.r_eff;
+    } else {
+      ov = wall_overlap(c);
+    }
     if (ov <= 0) continue;
-    const auto& co = materials_.coeff(p.material[c.particle], walls[c.wall].material);
-    e += 8.0 / 15.0 * co.E_star * std::sqrt(r) * std::pow(ov, 2.5);
+    const auto& co = materials_.coeff(p.material[i], walls[c.wall].material);
+    e += 8.0 / 15.0 * co.E_star * std::sqrt(R) * std::pow(ov, 2.5);
   }
   return decomp_->sum(e);
 }

@@ -11,6 +11,7 @@
 #include <memory>
 #include <vector>
 
+#include "contact/ellipsoid_contact.hpp"
 #include "contact/hertz_mindlin.hpp"
 #include "core/material.hpp"
 #include "core/particles.hpp"
@@ -129,6 +130,11 @@ class Simulation {
   // into body forces and torques. Sphere scenes contact `particles` itself.
   bool shaped_ = false;
   bool multisphere_ = false;
+  // True ellipsoids: contact-view entries with shape >= 0 are ellipsoid
+  // bodies, contacted by contact/ellipsoid_contact.hpp (with the last
+  // normal of each listed pair as the Newton warm start).
+  bool ellipsoids_ = false;
+  std::vector<Vec3> pair_warm_;
   Particles sub_;
   std::vector<int> sub_body_;     // body (local index) of each entry
   std::vector<Vec3> sub_offset_;  // body-frame offset of each entry
@@ -153,11 +159,26 @@ class Simulation {
   // Scratch for the mesh edge filter (kept to avoid allocation per step).
   struct WallHit {
     std::size_t cand;
-    Vec3 point_body;
+    Vec3 point_body;  // on the facet (body frame)
     Feature feature;
     double overlap;
+    // Ellipsoids only: contact normal (body frame, wall -> particle), the
+    // contact point (body frame) and Hertz R*.
+    Vec3 normal_body = Vec3::Zero();
+    Vec3 contact_body = Vec3::Zero();
+    double r_eff = 0.0;
   };
   std::vector<WallHit> hits_;
+
+  // True ellipsoids (simulation_ellipsoid.cpp).
+  bool is_ellipsoid(const Particles& cp, int i) const { return ellipsoids_ && cp.shape[i] >= 0; }
+  Ellipsoid entry_ellipsoid(const Particles& cp, int i) const;
+  void pair_forces_ellipsoids();
+  // Contact of ellipsoid entry i with facet f of `wall` (body frame).
+  bool ellipsoid_facet_hit(const Particles& cp, int i, const Wall& wall, const Facet& f,
+                           WallHit& hit) const;
+  // Overlap and R* of a listed pair / wall candidate, any shape (diagnostics).
+  double pair_overlap(const Particles& cp, int a, int b, double* r_eff) const;
 
   void update_walls();
   bool needs_rebuild(double max_disp2);

@@ -233,8 +233,9 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
           sh->fail("spheres", e.what());
         }
       } else {
-        sh->fail("type",
-                 "true ellipsoid contact is not available in this build yet; use multisphere");
+        shape.kind = ShapeKind::ellipsoid;
+        if (sh->has("spheres")) sh->fail("spheres", "applies to type: multisphere only");
+        shape.bounding_radius = shape.axes.maxCoeff();
       }
       random_orientation = sh->choice("orientation", {"random", "aligned"}, "random") == "random";
       sh->finish();
@@ -356,8 +357,12 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
     const Material& m = mats.material(s.material);
     double r0 = s.radius_std > 0 ? s.radius_min : s.radius_mean;
     // Clumps: the smallest sub-sphere (conservative: it carries the body's mass).
-    if (spec_shape[k] >= 0)
-      for (const SubSphere& ss : shapes.shapes[spec_shape[k]].spheres) r0 = std::min(r0, ss.radius);
+    // Ellipsoids: the smallest semi-axis.
+    if (spec_shape[k] >= 0) {
+      const Shape& sh = shapes.shapes[spec_shape[k]];
+      if (sh.kind == ShapeKind::ellipsoid) r0 = std::min(r0, sh.axes.minCoeff());
+      for (const SubSphere& ss : sh.spheres) r0 = std::min(r0, ss.radius);
+    }
     t_r = std::min(t_r, rayleigh_time_step(r0, m.density, m.youngs_modulus, m.poisson));
   }
   plan.rayleigh_dt = t_r;
