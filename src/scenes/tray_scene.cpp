@@ -156,8 +156,12 @@ namespace {
 struct TrayInput {
   double length, width, wall_height;
   std::string material, seed_material;
-  double seed_radius;
-  double kappa0;  // g/cm2
+  double seed_radius;      // sphere of the seed's volume (mass per seed)
+  std::string seed_shape;  // sphere | multisphere | ellipsoid
+  Vec3 semi_axes = Vec3::Zero();
+  long long spheres = 0;  // multisphere
+  double site_radius;     // lattice site: bounding radius of the shape
+  double kappa0;          // g/cm2
   double spacing, jitter;
   double settle_time;
   TrayVibrationSpec vib;
@@ -192,18 +196,29 @@ TrayInput parse_tray(const InputNode& t) {
     const Vec3 ax = seed.vec3("semi_axes");
     if ((ax.array() <= 0).any()) seed.fail("semi_axes", "must be > 0");
     in.seed_radius = std::cbrt(ax.x() * ax.y() * ax.z());
+    in.semi_axes = ax;
   } else {
     in.seed_radius = seed.positive("radius");
   }
+  // The seed's shape: the volume-equivalent sphere (default), a clump of
+  // `spheres` spheres or the true ellipsoid of the semi-axes (docs/shapes.md).
+  in.seed_shape = seed.choice("shape", {"sphere", "multisphere", "ellipsoid"}, "sphere");
+  if (in.seed_shape != "sphere" && !seed.has("semi_axes"))
+    seed.fail("shape", "a non-spherical seed needs 'semi_axes'");
+  if (in.seed_shape == "multisphere")
+    in.spheres = seed.integer("spheres");
+  else if (seed.has("spheres"))
+    seed.fail("spheres", "applies to shape: multisphere only");
+  in.site_radius = in.seed_shape == "sphere" ? in.seed_radius : in.semi_axes.maxCoeff();
   seed.finish();
   in.kappa0 = t.positive("kappa0");
   const InputNode fill = block(t, "fill");
-  in.spacing = fill.positive("spacing", 2.2 * in.seed_radius);
+  in.spacing = fill.positive("spacing", 2.2 * in.site_radius);
   in.jitter = fill.in_range("jitter", 0.05 * in.seed_radius, 0.0, 1e9, false, true);
-  if (in.spacing - 2.0 * in.jitter < 2.0 * in.seed_radius)
+  if (in.spacing - 2.0 * in.jitter < 2.0 * in.site_radius)
     fill.fail(fill.has("spacing") ? "spacing" : "jitter",
-              "lattice spacing - 2 jitter must be >= the seed diameter " +
-                  fmt(2.0 * in.seed_radius, " m"));
+              "lattice spacing - 2 jitter must be >= the seed's bounding diameter " +
+                  fmt(2.0 * in.site_radius, " m"));
   fill.finish();
   in.settle_time = t.in_range("settle_time", 0.0, 1e9, false, true);
 
@@ -294,15 +309,17 @@ TrayScene::TrayScene(const InputNode& root, MPI_Comm comm)
   const double mass_kg = in.kappa0 * in.length * in.width * 10.0;  // g/cm2 * cm2 / 1000
   const double m_seed = rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
   const auto n_seeds = static_cast<long long>(std::ceil(mass_kg / m_seed));
-  const double a = in.spacing, clear = in.jitter + 0.01 * r;
+  // Lattice sites hold the seed's bounding sphere.
+  const double rs = in.site_radius;
+  const double a = in.spacing, clear = in.jitter + 0.01 * rs;
   const auto n_along = [&](double span) {
-    return static_cast<long long>(std::floor((span - 2.0 * (r + clear)) / a)) + 1;
+    return static_cast<long long>(std::floor((span - 2.0 * (rs + clear)) / a)) + 1;
   };
   const long long nx = n_along(in.length), ny = n_along(in.width);
   if (nx < 1 || ny < 1) tray.fail("width", "the tray is narrower than one seed");
   const long long layers = (n_seeds + nx * ny - 1) / (nx * ny);
-  const double z0 = r + clear;
-  const double z_top = z0 + static_cast<double>(layers - 1) * a + r + in.jitter;
+  const double z0 = rs + clear;
+  const double z_top = z0 + static_cast<double>(layers - 1) * a + rs + in.jitter;
   if (z_top > in.wall_height)
     tray.fail("kappa0", "the loading does not fit the tray's walls: " + std::to_string(n_seeds) +
                             " seeds need " + std::to_string(layers) + " lattice layers of " +
@@ -314,15 +331,21 @@ TrayScene::TrayScene(const InputNode& root, MPI_Comm comm)
     YAML::Node ins(YAML::NodeType::Map);
     ins["material"] = in.seed_material;
     ins["mass"] = mass_kg;
-    ins["radius"] = r;
+    if (in.seed_shape == "sphere") {
+      ins["radius"] = r;
+    } else {
+      ins["shape"]["type"] = in.seed_shape;
+      ins["shape"]["semi_axes"] = vec_node(in.semi_axes);
+      if (in.seed_shape == "multisphere") ins["shape"]["spheres"] = in.spheres;
+    }
     ins["method"] = "lattice";
     ins["spacing"] = a;
     ins["jitter"] = in.jitter;
-    const double hx = 0.5 * static_cast<double>(nx - 1) * a + r + 1e-9 * a;
-    const double hy = 0.5 * static_cast<double>(ny - 1) * a + r + 1e-9 * a;
-    ins["region"]["min"] = vec_node(Vec3(-hx, -hy, z0 - r));
+    const double hx = 0.5 * static_cast<double>(nx - 1) * a + rs + 1e-9 * a;
+    const double hy = 0.5 * static_cast<double>(ny - 1) * a + rs + 1e-9 * a;
+    ins["region"]["min"] = vec_node(Vec3(-hx, -hy, z0 - rs));
     ins["region"]["max"] =
-        vec_node(Vec3(hx, hy, z0 + static_cast<double>(layers - 1) * a + r + 1e-9 * a));
+        vec_node(Vec3(hx, hy, z0 + static_cast<double>(layers - 1) * a + rs + 1e-9 * a));
     YAML::Node list(YAML::NodeType::Sequence);
     list.push_back(ins);
     raw["insertion"] = list;
@@ -336,7 +359,7 @@ TrayScene::TrayScene(const InputNode& root, MPI_Comm comm)
         need_lo = need_lo.cwiseMin(p);
         need_hi = need_hi.cwiseMax(p);
       }
-  const double margin = in.vib.amplitude_m + 2.0 * r + 1e-3;
+  const double margin = in.vib.amplitude_m + 2.0 * rs + 1e-3;
   need_lo -= Vec3::Constant(margin);
   need_hi += Vec3::Constant(margin);
   if (root.has("simulation") && !root.raw()["simulation"]["domain"]) {
@@ -443,6 +466,9 @@ TrayScene::TrayScene(const InputNode& root, MPI_Comm comm)
                                  fmt(in.wall_height * 1e3) + " mm"});
   derived.push_back({"kappa0", fmt(kappa0_, " g/cm2") + " (target " + fmt(in.kappa0) + ")"});
   derived.push_back({"seed radius", fmt(r, " m") + " (sphere of the seed's volume)"});
+  derived.push_back({"seed shape", in.seed_shape == "multisphere"
+                                       ? "multisphere, " + std::to_string(in.spheres) + " spheres"
+                                       : in.seed_shape});
   derived.push_back({"fill lattice", std::to_string(nx) + " x " + std::to_string(ny) + " x " +
                                          std::to_string(layers) + ", spacing " + fmt(a, " m")});
   derived.push_back(

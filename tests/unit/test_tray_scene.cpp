@@ -146,6 +146,37 @@ tray:
   EXPECT_NEAR(tray->sensor_sample_interval(), 1e-3, 2e-5);
 }
 
+// The tray swaps the seed shape without changing the pipeline: the same
+// mass loading as clumps or true ellipsoids, on a lattice of bounding spheres.
+TEST(TrayScene, SeedShapeSwapsInWithTheSameLoading) {
+  for (const char* shape : {"multisphere", "ellipsoid"}) {
+    std::string seed =
+        std::string("{material: seed, semi_axes: [0.00285, 0.00155, 0.00135], shape: ") + shape +
+        (std::string(shape) == "multisphere" ? ", spheres: 5}" : "}");
+    const std::string yaml = std::string(R"(
+scene: {name: t, type: tray}
+simulation: {duration: 1.0}
+tray:
+  wall_height: 0.05
+  material: al7075
+  seed: )") + seed + R"(
+  kappa0: 0.02
+  settle_time: 0.1
+)" + kMaterials;
+    auto scene = tray_from_yaml(yaml);
+    auto* tray = dynamic_cast<TrayScene*>(scene.get());
+    ASSERT_NE(tray, nullptr);
+    ASSERT_EQ(tray->sim->shapes.shapes.size(), 1u) << shape;
+    EXPECT_EQ(tray->sim->shapes.shapes[0].kind,
+              std::string(shape) == "multisphere" ? ShapeKind::multisphere : ShapeKind::ellipsoid);
+    EXPECT_TRUE(tray->sim->particles.shaped);
+    // Same mass per seed as the volume-equivalent sphere: same kappa_0.
+    const double seed_g = 1080 * 4.0 / 3 * std::numbers::pi * 2.85e-3 * 1.55e-3 * 1.35e-3 * 1000;
+    EXPECT_GE(tray->kappa0(), 0.02) << shape;
+    EXPECT_LT(tray->kappa0(), 0.02 + seed_g / 2940.0 + 1e-9) << shape;
+  }
+}
+
 TEST(TrayScene, StaticBedGivesTheColumnWeight) {
   // A 100 x 60 mm tray, no vibration. The fill lattice (4 mm, no jitter) is
   // centred: columns at x = -48..48 mm, y = -28..28 mm, 4 mm apart, so they
