@@ -36,12 +36,17 @@ struct ContactResult {
   Vec3 tangential;      // tangential part of force
   Vec3 rolling_torque;  // extra torque on a from rolling resistance (b gets -)
   double normal_force;  // signed scalar normal force (> 0 repulsive)
+  // Power dissipated by this contact (W, >= 0): normal and tangential
+  // damping, Coulomb sliding (the whole tangential power while sliding) and
+  // rolling friction. Summed over contacts and time: the energy ledger.
+  double dissipation;
 };
 
 // Computes the contact force on particle a and advances the tangential
 // spring `xi` by dt. Inline: it is the innermost call of the force loop.
-[[gnu::always_inline]] inline ContactResult hertz_mindlin(const PairCoefficients& c, const ContactGeometry& g, double dt,
-                                   Vec3& xi, RollingModel rolling = RollingModel::none) {
+[[gnu::always_inline]] inline ContactResult hertz_mindlin(
+    const PairCoefficients& c, const ContactGeometry& g, double dt, Vec3& xi,
+    RollingModel rolling = RollingModel::none) {
   ContactResult out;
   const Vec3& n = g.normal;
   const double sqrt_rd = std::sqrt(g.r_eff * g.overlap);
@@ -49,9 +54,11 @@ struct ContactResult {
   const double v_n = g.v_contact.dot(n);
   const double sqrt_snm = std::sqrt(S_n * g.m_eff);
   // 4/3 E* sqrt(R*) delta^(3/2) = (2/3) S_n delta
-  const double f_n = (2.0 / 3.0) * S_n * g.overlap - c.damping_factor * sqrt_snm * v_n;
+  const double damp_n = c.damping_factor * sqrt_snm * v_n;  // normal damping force (along -n)
+  const double f_n = (2.0 / 3.0) * S_n * g.overlap - damp_n;
   out.normal_force = f_n;
   out.force = f_n * n;
+  out.dissipation = damp_n * v_n;
   out.tangential.setZero();
   out.rolling_torque.setZero();
 
@@ -77,6 +84,9 @@ struct ContactResult {
       // Sliding: scale F_t to the Coulomb limit and set xi consistent with it.
       f_t *= f_t_max / std::sqrt(f_t_len2);
       xi = -(f_t + gamma_t * v_t) / S_t;
+      out.dissipation -= f_t.dot(v_t);
+    } else {
+      out.dissipation += gamma_t * v_t.squaredNorm();
     }
     out.tangential = f_t;
     out.force += f_t;
@@ -86,8 +96,10 @@ struct ContactResult {
     // EDEM's standard rolling friction (CDT): |T_r| = mu_r |F_n| R, opposing
     // the relative rotation.
     const double w = g.omega_rel.norm();
-    if (w > 1e-12)
+    if (w > 1e-12) {
       out.rolling_torque = -(c.rolling_friction * std::abs(f_n) * g.arm_a / w) * g.omega_rel;
+      out.dissipation -= out.rolling_torque.dot(g.omega_rel);
+    }
   }
   return out;
 }

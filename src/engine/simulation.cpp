@@ -79,8 +79,15 @@ void Simulation::setup() {
 
   const bool resumed = restored_;
   rebuild();
+  auto start_ledger = [&] {
+    dissipated_ = wall_work_ = fix_work_ = removed_energy_ = 0.0;
+    ledger_ke0_ = kinetic_energy();
+    ledger_pe0_ = potential_energy();
+    ledger_initial_ = ledger_ke0_ + ledger_pe0_ + elastic_energy();
+  };
   if (!resumed) {
     compute_forces();
+    start_ledger();
     return;
   }
   // A run continued from a checkpoint: the particles carry the forces of
@@ -102,6 +109,7 @@ void Simulation::setup() {
   pairs_.xi = pair_xi;
   for (std::size_t k = 0; k < wall_candidates_.size(); ++k) wall_candidates_[k].xi = wall_xi[k];
   counters_ = counters;
+  start_ledger();  // the ledger of a continued run starts at the restart
 }
 
 void Simulation::export_history(HistoryStore& pair, HistoryStore& wall) const {
@@ -173,6 +181,9 @@ void Simulation::remove_lost_particles() {
       continue;
     }
     ++counters_.lost_particles;
+    if (x.allFinite())
+      removed_energy_ += 0.5 * particles.mass[i] * particles.v[i].squaredNorm() -
+                         particles.mass[i] * cfg_.gravity.dot(x);
     particles.copy(particles.n_local - 1, i);
     --particles.n_local;
   }
@@ -364,7 +375,9 @@ void Simulation::step() {
     decomp_->forward(p);
     if (multisphere_) update_contact_view(p.n_local, p.size());
   }
+  integrate_ledger(0.5);
   compute_forces();
+  integrate_ledger(0.5);
   // A rebuild may have migrated particles: n_local can differ from n.
   const std::size_t m = p.n_local;
   if (shaped_) {
@@ -494,10 +507,25 @@ void Simulation::compute_forces() {
       sub_.f[k].setZero();
       sub_.torque[k].setZero();
     }
+  diss_power_ = wall_power_ = fix_power_ = 0.0;
   pair_forces();
   wall_forces_compute();
   if (multisphere_) sum_contact_forces();
-  for (Fix* fix : fixes) fix->post_force(*this);
+  if (!fixes.empty()) {
+    // The scene's forces (suction) do work too: their power for the ledger.
+    f_before_fix_.assign(particles.f.begin(), particles.f.begin() + n);
+    for (Fix* fix : fixes) fix->post_force(*this);
+    for (std::size_t i = 0; i < n; ++i)
+      fix_power_ += (particles.f[i] - f_before_fix_[i]).dot(particles.v[i]);
+  }
+}
+
+void Simulation::integrate_ledger(double weight) {
+  // Trapezoid in time: half of the last evaluation's power, half of this one's.
+  const double h = weight * cfg_.dt;
+  dissipated_ += h * diss_power_;
+  wall_work_ += h * wall_power_;
+  fix_work_ += h * fix_power_;
 }
 
 void Simulation::pair_forces() {
@@ -507,7 +535,8 @@ void Simulation::pair_forces() {
   }
   Particles& p = contact_view();
   for (std::size_t k = 0; k < pairs_.size(); ++k)
-    sphere_pair_force(p, pairs_, k, materials_, cfg_.dt, cfg_.rolling, counters_.contacts_started);
+    sphere_pair_force(p, pairs_, k, materials_, cfg_.dt, cfg_.rolling, counters_.contacts_started,
+                      diss_power_);
 }
 
 void Simulation::wall_forces_compute() {
@@ -582,6 +611,8 @@ void Simulation::wall_forces_compute() {
         const ContactResult res = hertz_mindlin(coef, g, dt, c.xi, cfg_.rolling);
         p.f[i] += res.force;
         p.torque[i] += arm.cross(res.force) + res.rolling_torque;
+        diss_power_ += res.dissipation;
+        wall_power_ += res.force.dot(wall.pose.velocity_at(point));
         wall_force_[w] -= res.force;
         wall_torque_[w] -= (point - wall.pose.ref).cross(res.force);
         for (std::size_t q = 0; q < wall.regions.size(); ++q) {
@@ -612,6 +643,8 @@ void Simulation::wall_forces_compute() {
       g.arm_a = r;
       const PairCoefficients& coef = materials_.coeff(p.material[i], wall.material);
       const ContactResult res = hertz_mindlin(coef, g, dt, c.xi, cfg_.rolling);
+      diss_power_ += res.dissipation;
+      wall_power_ += res.force.dot(wall.pose.velocity_at(point));
       p.f[i] += res.force;
       p.torque[i] += -arm * g.normal.cross(res.tangential) + res.rolling_torque;
       wall_force_[w] -= res.force;
@@ -714,7 +747,9 @@ double Simulation::elastic_energy() const {
     const double ov = pair_overlap(p, a, b, &R);
     if (ov <= 0) continue;
     const auto& c = materials_.coeff(p.material[a], p.material[b]);
-    e += 8.0 / 15.0 * c.E_star * std::sqrt(R) * std::pow(ov, 2.5);
+    // Normal Hertz potential + the tangential spring's 1/2 S_t |xi|^2.
+    e += 8.0 / 15.0 * c.E_star * std::sqrt(R) * std::pow(ov, 2.5) +
+         4.0 * c.G_star * std::sqrt(R * ov) * pairs_.xi[k].squaredNorm();
   }
   for (const WallCandidate& c : wall_candidates_) {
     if (!c.touching) continue;
@@ -729,7 +764,8 @@ double Simulation::elastic_energy() const {
     }
     if (ov <= 0) continue;
     const auto& co = materials_.coeff(p.material[i], walls[c.wall].material);
-    e += 8.0 / 15.0 * co.E_star * std::sqrt(R) * std::pow(ov, 2.5);
+    e += 8.0 / 15.0 * co.E_star * std::sqrt(R) * std::pow(ov, 2.5) +
+         4.0 * co.G_star * std::sqrt(R * ov) * c.xi.squaredNorm();
   }
   return decomp_->sum(e);
 }
@@ -739,6 +775,27 @@ double Simulation::potential_energy() const {
   for (std::size_t i = 0; i < particles.n_local; ++i)
     e -= particles.mass[i] * cfg_.gravity.dot(particles.x[i]);
   return decomp_->sum(e);
+}
+
+EnergyBalance Simulation::energy_balance() const {
+  EnergyBalance b;
+  b.kinetic = kinetic_energy();
+  b.potential = potential_energy();
+  b.elastic = elastic_energy();
+  // Running integrals up to the last force evaluation: the trapezoid's
+  // second half of this step is already in (integrate_ledger(0.5) after).
+  b.dissipated = decomp_->sum(dissipated_);
+  b.wall_work = decomp_->sum(wall_work_);
+  b.fix_work = decomp_->sum(fix_work_);
+  b.removed = decomp_->sum(removed_energy_);
+  b.initial = ledger_initial_;
+  b.potential_change = b.potential - ledger_pe0_;
+  b.error = b.kinetic + b.potential + b.elastic + b.dissipated + b.removed - b.initial -
+            b.wall_work - b.fix_work;
+  const double turnover = ledger_ke0_ + std::abs(b.potential - ledger_pe0_) + b.dissipated +
+                          std::abs(b.wall_work) + std::abs(b.fix_work) + b.kinetic + b.removed;
+  b.relative_error = turnover > 0 ? std::abs(b.error) / turnover : 0.0;
+  return b;
 }
 
 long long Simulation::contact_count() const {

@@ -43,6 +43,21 @@ struct WallCandidate {
   char touching = 0;
 };
 
+// The run's energy ledger (J, summed over ranks), since setup():
+//   kinetic + potential + elastic + dissipated + removed
+//     = initial + wall_work + fix_work + error.
+// dissipated integrates the contacts' damping, sliding and rolling-friction
+// power; wall_work the power of moving walls on the particles; fix_work
+// that of scene forces (suction); removed the energy of particles that left
+// the domain. `error` is then the numerical error of the run (time
+// integration, and the contact model's departure from a potential), and
+// `relative_error` = |error| / the energy turned over.
+struct EnergyBalance {
+  double kinetic = 0, potential = 0, elastic = 0, dissipated = 0, wall_work = 0, fix_work = 0,
+         removed = 0, initial = 0, error = 0, relative_error = 0;
+  double potential_change = 0;  // potential - its value at setup
+};
+
 struct StepCounters {
   long long rebuilds = 0;
   long long lost_particles = 0;    // left the domain box
@@ -84,6 +99,7 @@ class Simulation {
   double elastic_energy() const;
   // Gravitational potential energy -m g . x.
   double potential_energy() const;
+  EnergyBalance energy_balance() const;
   double max_overlap_ratio() const;  // largest overlap / smaller radius
   long long contact_count() const;   // pair contacts
   // Force and torque (about the wall's reference point) on each wall and
@@ -118,6 +134,13 @@ class Simulation {
   double time_ = 0.0;
   long long step_ = 0;
   StepCounters counters_;
+  // Energy ledger of this rank: running integrals (trapezoid over steps) of
+  // the last force evaluation's powers.
+  double dissipated_ = 0, wall_work_ = 0, fix_work_ = 0, removed_energy_ = 0;
+  double diss_power_ = 0, wall_power_ = 0, fix_power_ = 0;
+  double ledger_initial_ = 0, ledger_ke0_ = 0, ledger_pe0_ = 0;
+  std::vector<Vec3> f_before_fix_;
+  void integrate_ledger(double weight);
   bool rotation_ = true;
   double max_radius_ = 0.0;          // largest bounding radius (ghost width)
   double max_contact_radius_ = 0.0;  // largest sphere the contacts see

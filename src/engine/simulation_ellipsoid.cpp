@@ -22,7 +22,8 @@ void Simulation::pair_forces_ellipsoids() {
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const int a = pairs_.first[k], b = pairs_.second[k];
     if (!is_ellipsoid(p, a) && !is_ellipsoid(p, b)) {
-      sphere_pair_force(p, pairs_, k, materials_, dt, cfg_.rolling, counters_.contacts_started);
+      sphere_pair_force(p, pairs_, k, materials_, dt, cfg_.rolling, counters_.contacts_started,
+                        diss_power_);
       continue;
     }
     // Bounding spheres apart: no contact (the fast path of the geometry).
@@ -52,6 +53,7 @@ void Simulation::pair_forces_ellipsoids() {
     const PairCoefficients& coef = materials_.coeff(p.material[a], p.material[b]);
     const ContactResult r = hertz_mindlin(coef, g, dt, pairs_.xi[k], cfg_.rolling);
     if (static_cast<std::size_t>(a) < nlocal) {
+      diss_power_ += r.dissipation;
       p.f[a] += r.force;
       p.torque[a] += arm_a.cross(r.force) + r.rolling_torque;
     }

@@ -15,7 +15,7 @@ namespace seeddem {
 [[gnu::always_inline]] inline void sphere_pair_force(Particles& p, NeighborList& pairs,
                                                      std::size_t k, const MaterialTable& mats,
                                                      double dt, RollingModel rolling,
-                                                     long long& started) {
+                                                     long long& started, double& dissipation) {
   const std::size_t nlocal = p.n_local;
   // The list holds each pair oriented low gid -> high gid, so both ranks
   // of an owned-ghost pair compute the same numbers and the spring has
@@ -47,6 +47,7 @@ namespace seeddem {
   const ContactResult r = hertz_mindlin(c, g, dt, pairs.xi[k], rolling);
   const Vec3 nt = g.normal.cross(r.tangential);  // n x F_t
   if (static_cast<std::size_t>(a) < nlocal) {
+    dissipation += r.dissipation;  // a: the lower gid, so an owned-ghost pair counts once
     p.f[a] += r.force;
     p.torque[a] += -arm_a * nt + r.rolling_torque;
   }

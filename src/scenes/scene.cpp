@@ -103,10 +103,22 @@ std::map<std::string, double> Scene::metrics() const {
     for (std::size_t w = 0; w < fw.size(); ++w)
       m["mean_force_z_" + sim->walls[w].name + "_N"] = fw[w] / n;
   }
+  // The energy ledger (Simulation::energy_balance): what went in, out and
+  // where, and the balance error as a measure of numerical error.
+  const EnergyBalance e = sim->energy_balance();
+  m["energy_kinetic_J"] = e.kinetic;
+  m["energy_potential_change_J"] = e.potential_change;
+  m["energy_elastic_J"] = e.elastic;
+  m["energy_dissipated_J"] = e.dissipated;
+  m["energy_wall_work_J"] = e.wall_work;
+  m["energy_scene_force_work_J"] = e.fix_work;
+  m["energy_removed_J"] = e.removed;
+  m["energy_balance_error_J"] = e.error;
+  m["energy_balance_error_relative"] = e.relative_error;
   m["particles"] = static_cast<double>(np);
   m["total_mass_kg"] = sim->global_mass();
-  m["lost_particles"] = static_cast<double>(sim->decomposition().sum(
-      static_cast<long long>(sim->counters().lost_particles)));
+  m["lost_particles"] = static_cast<double>(
+      sim->decomposition().sum(static_cast<long long>(sim->counters().lost_particles)));
   return m;
 }
 
