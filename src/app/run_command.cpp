@@ -2,7 +2,9 @@
 
 #include <mpi.h>
 
+#include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -13,6 +15,9 @@
 #include <sstream>
 
 #include "app/run_output.hpp"
+#include "app/stop_signal.hpp"
+#include "engine/soft_start.hpp"
+#include "engine/stability_monitor.hpp"
 #include "scenes/scene.hpp"
 #include "seeddem/version.hpp"
 
@@ -185,22 +190,111 @@ int run_command(const RunOptions& opt) {
     if (std::sscanf(f, "%d:%lld", &fault_rank, &fault_step) != 2 || fault_rank != rank)
       fault_step = -1;
   }
+  // SEEDDEM_FAULT=io:STEP makes the output layer fail at that step on
+  // rank 0 as a failed write would (tests/e2e/signal_checkpoint.sh).
+  long long io_fault_step = -1;
+  if (const char* f = std::getenv("SEEDDEM_FAULT"))
+    if (std::sscanf(f, "io:%lld", &io_fault_step) != 1) io_fault_step = -1;
+
+  // Guards, soft start and the stop signals (issue 10): checked together
+  // every guards.interval steps and at the last step, with one reduction.
+  install_stop_handlers();
+  StabilityMonitor monitor(comm, plan.guards);
+  monitor.derive_speed_limits(sim, plan.max_insertion_speed);
+  monitor.begin(sim);
+  SoftStartFix soft(plan.soft_start.speed_limit);
+  struct FixGuard {  // the fix lives on this stack frame only
+    Simulation& sim;
+    Fix* fix;
+    ~FixGuard() { std::erase(sim.fixes, fix); }
+  } fix_guard{sim, &soft};
+  double soft_overlap0 = 0;
+  if (plan.soft_start.enabled) {
+    soft_overlap0 = sim.max_overlap_ratio();
+    if (soft_overlap0 > plan.soft_start.overlap_end && sim.time() < plan.soft_start.max_duration) {
+      soft.active = true;
+      sim.fixes.push_back(&soft);
+      if (rank == 0 && !opt.quiet)
+        std::cout << "  soft start: largest overlap " << 100 * soft_overlap0
+                  << " % of the radius; speeds capped at " << plan.soft_start.speed_limit
+                  << " m/s until it is below " << 100 * plan.soft_start.overlap_end << " %\n";
+    }
+  }
+  if (rank == 0 && !opt.quiet && plan.guards.enabled)
+    std::cout << "  guards: every " << monitor.limits().interval << " steps; overlap warn "
+              << 100 * monitor.limits().overlap_warn << " %, stop "
+              << 100 * monitor.limits().overlap_stop << " %; speed warn "
+              << monitor.limits().speed_warn << " m/s, stop " << monitor.limits().speed_stop
+              << " m/s\n";
+  double guard_max_overlap = 0, guard_max_speed = 0;
   for (long long s = first_step; s <= plan.steps; ++s) {
     if (s == fault_step)
       throw std::runtime_error("injected fault (SEEDDEM_FAULT) at step " + std::to_string(s));
     sim.step();
     scene->after_step();
     particle_steps += static_cast<long long>(sim.particles.n_local);
-    const bool sampled = s % plan.thermo_every == 0 || s == plan.steps;
+    const bool last = s == plan.steps;
+    int stop_code = 0;  // 4: a guard stopped the run; 128 + signal: a stop signal
+    std::string stop_message;
+    if (monitor.due(s) || last) {
+      const StabilityVerdict v = monitor.check(sim, stop_signal_received());
+      guard_max_overlap = std::max(guard_max_overlap, v.max_overlap);
+      guard_max_speed = std::max(guard_max_speed, v.max_speed);
+      if (v.level == StabilityVerdict::Level::warn && rank == 0)
+        std::cerr << "seeddem: warning: " << v.message << std::endl;
+      if (soft.active) {
+        const double ov = plan.guards.enabled ? v.max_overlap : sim.max_overlap_ratio();
+        if (ov < plan.soft_start.overlap_end || sim.time() >= plan.soft_start.max_duration) {
+          soft.active = false;
+          if (rank == 0 && !opt.quiet)
+            std::cout << "  soft start ended at step " << s << ", t = " << sim.time()
+                      << " s: largest overlap " << 100 * ov << " % of the radius\n";
+        }
+      }
+      if (v.level == StabilityVerdict::Level::stop) {
+        stop_code = 4;
+        stop_message = "seeddem: error: unstable run stopped at " + v.message;
+      } else if (v.stop_requested && !last) {
+        stop_code = 128 + v.request;
+        std::ostringstream o;
+        o << "seeddem: stopped by signal " << v.request
+          << (v.request == SIGTERM ? " (SIGTERM)" : v.request == SIGINT ? " (SIGINT)" : "")
+          << " at step " << s << " of " << plan.steps << ", t = " << sim.time() << " s";
+        stop_message = o.str();
+      }
+    }
+    const bool sampled = s % plan.thermo_every == 0 || last;
     if (sampled) scene->sample();
     try {
+      if (s == io_fault_step) {
+        std::string e;
+        if (rank == 0)
+          e = "injected output fault (SEEDDEM_FAULT=io:" + std::to_string(s) + ") writing " +
+              output->results_path();
+        throw_if_any_failed(comm, e);
+      }
       if (sampled) output->record_sample();
-      output->after_step(s, s == plan.steps);
+      // A stop writes everything a last step writes: snapshot, series,
+      // VTK and a final checkpoint of this step.
+      output->after_step(s, last || stop_code != 0);
     } catch (const OutputStop& e) {
       if (rank == 0) std::cerr << "seeddem: error: " << e.what() << "\n";
       return 3;
     } catch (const OutputError& e) {
       output_failed(e);
+    }
+    if (stop_code != 0) {
+      if (rank == 0) {
+        std::cerr << stop_message << "\n  final checkpoint: " << output->last_checkpoint()
+                  << "\n  results up to this step: " << output->results_path()
+                  << (stop_code == 4 ? "\n  after changing the input (time step, stiffness, "
+                                       "guards), continue with: seeddem run "
+                                     : "\n  continue with: seeddem run ")
+                  << opt.scene_file << " --out " << out.string() << " --restart "
+                  << out.string() << "\n"
+                  << "  exit code " << stop_code << std::endl;
+      }
+      return stop_code;
     }
     if (sampled) {
       const auto now = clock::now();
@@ -231,6 +325,9 @@ int run_command(const RunOptions& opt) {
   const double wall = std::chrono::duration<double>(clock::now() - t0).count();
   const long long total_ps = sim.decomposition().sum(particle_steps);
   const OutputCost out_cost = output->total_cost();
+  double guard_seconds = monitor.seconds();  // rank 0's: every check is collective
+  MPI_Bcast(&guard_seconds, 1, MPI_DOUBLE, 0, comm);
+  const long long soft_capped = sim.decomposition().sum(soft.capped);
   const auto metrics = scene->metrics();
 
   if (rank == 0) {
@@ -268,7 +365,17 @@ int run_command(const RunOptions& opt) {
                  {"output_share", wall > 0 ? out_cost.seconds / wall : 0.0},
                  {"output_bytes", out_cost.bytes},
                  {"output_MB_per_s",
-                  out_cost.seconds > 0 ? out_cost.bytes / 1e6 / out_cost.seconds : 0.0}};
+                  out_cost.seconds > 0 ? out_cost.bytes / 1e6 / out_cost.seconds : 0.0},
+                 {"guard_checks", monitor.checks()},
+                 {"guard_time_s", guard_seconds},
+                 {"guard_share", wall > 0 ? guard_seconds / wall : 0.0}};
+    j["guards"] = {{"max_overlap_ratio", guard_max_overlap},
+                   {"max_speed_m_s", guard_max_speed},
+                   {"speed_warn_m_s", monitor.limits().speed_warn},
+                   {"speed_max_m_s", monitor.limits().speed_stop}};
+    if (plan.soft_start.enabled)
+      j["soft_start"] = {{"initial_max_overlap_ratio", soft_overlap0},
+                         {"capped_particle_steps", soft_capped}};
     if (!checkpoint.empty()) j["restarted_from"] = checkpoint;
     write_atomically(out / "summary.json", j.dump(2) + "\n");
     if (!opt.quiet) {

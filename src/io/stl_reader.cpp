@@ -34,7 +34,33 @@ TriangleSoup read_stl(const std::string& path, double scale) {
     std::size_t first = 0;
     while (first < static_cast<std::size_t>(got) && std::isspace(static_cast<unsigned char>(head[first])))
       ++first;
-    const bool ascii = std::string(head + first, head + got).rfind("solid", 0) == 0;
+    bool ascii = std::string(head + first, head + got).rfind("solid", 0) == 0;
+    // vtkSTLReader picks ASCII or binary by itself from the share of non-text
+    // bytes at the start, and as binary it allocates the header's triangle
+    // count (up to 2^32) before reading: a 222-byte file starting with
+    // "solid" and holding a few binary bytes made it allocate 6 GB (found by
+    // tests/fuzz/fuzz_stl). A file that is not a valid binary layout must
+    // therefore be plain text throughout, so VTK reads it as ASCII.
+    if (ascii && !binary) {
+      probe.clear();
+      probe.seekg(0);
+      char buf[1 << 16];
+      while (ascii && probe) {
+        probe.read(buf, sizeof buf);
+        for (std::streamsize k = 0; k < probe.gcount(); ++k) {
+          const unsigned char c = static_cast<unsigned char>(buf[k]);
+          if (c >= 0x7f || (c < 0x20 && c != '\t' && c != '\n' && c != '\r' && c != '\f' &&
+                            c != '\v')) {
+            ascii = false;
+            break;
+          }
+        }
+      }
+      if (!ascii)
+        throw std::runtime_error(path +
+                                 ": malformed STL file (starts with 'solid' but holds binary "
+                                 "bytes, and its size is not 84 + 50 x the triangle count)");
+    }
     if (!binary && !ascii)
       throw std::runtime_error(path +
                                ": malformed STL file (neither ASCII 'solid ...' nor binary with "

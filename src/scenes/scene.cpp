@@ -24,6 +24,36 @@ std::vector<std::string> scene_types() {
 
 void register_builtin_scenes();  // scene_registry.cpp
 
+namespace {
+// `guards` and `soft_start` (both optional; docs/input.md).
+void parse_guards(const InputNode& root, RunPlan& plan) {
+  if (auto g = root.optional_child("guards")) {
+    StabilityLimits& l = plan.guards;
+    l.enabled = g->boolean("enabled", true);
+    l.interval = g->integer("interval", l.interval);
+    if (l.interval < 1) g->fail("interval", "must be >= 1 (steps between checks)");
+    l.overlap_warn = g->positive("overlap_warn", l.overlap_warn);
+    l.overlap_stop = g->positive("overlap_stop", l.overlap_stop);
+    if (l.overlap_warn > l.overlap_stop)
+      g->fail("overlap_warn", "must not exceed guards.overlap_stop");
+    l.lost_stop = g->positive("lost_stop", l.lost_stop);
+    l.speed_warn = g->positive("speed_warn", 0.0);
+    l.speed_stop = g->positive("speed_max", 0.0);
+    if (l.speed_warn > 0 && l.speed_stop > 0 && l.speed_warn > l.speed_stop)
+      g->fail("speed_warn", "must not exceed guards.speed_max");
+    g->finish();
+  }
+  if (auto s = root.optional_child("soft_start")) {
+    SoftStartPlan& p = plan.soft_start;
+    p.enabled = s->boolean("enabled", true);
+    p.speed_limit = s->positive("speed_limit", p.speed_limit);
+    p.overlap_end = s->positive("overlap_end", p.overlap_end);
+    p.max_duration = s->positive("max_duration", p.max_duration);
+    s->finish();
+  }
+}
+}  // namespace
+
 std::unique_ptr<Scene> build_scene(const InputNode& root, MPI_Comm comm) {
   register_builtin_scenes();
   const InputNode sc = root.child("scene");
@@ -41,6 +71,7 @@ std::unique_ptr<Scene> build_scene(const InputNode& root, MPI_Comm comm) {
   scene->plan.thermo_every =
       std::max<long long>(1, static_cast<long long>(std::llround(thermo / scene->plan.dt)));
   scene->plan.output = parse_output_plan(root, scene->plan.dt);
+  parse_guards(root, scene->plan);
   root.finish();
   return scene;
 }

@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "engine/simulation.hpp"
+#include "engine/soft_start.hpp"
+#include "engine/stability_monitor.hpp"
 #include "io/input_tree.hpp"
 #include "io/output_plan.hpp"
 
@@ -29,6 +31,9 @@ struct RunPlan {
   double settled_at = -1;      // s: time at which the settled bed is measured (-1: none)
   double average_from = 0;     // s: start of the averaging window for metrics
   double estimated_memory = 0; // bytes
+  StabilityLimits guards;      // the `guards` mapping (engine/stability_monitor.hpp)
+  SoftStartPlan soft_start;    // the `soft_start` mapping (engine/soft_start.hpp)
+  double max_insertion_speed = 0;  // m/s, fastest insertion velocity (for the speed guard)
 };
 
 // One row of the time series written at every thermo sample.

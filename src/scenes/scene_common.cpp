@@ -228,22 +228,32 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
                    : InsertionSpec::Method::random;
     s.spacing = in.positive("spacing", 0.0);
     s.jitter = in.in_range("jitter", 0.0, 0.0, 1e9, false, true);
+    // A dense insertion may start with overlaps up to this fraction of the
+    // radius (for soft_start; 0: sites at least one diameter apart).
+    const double allowed_overlap = in.in_range("max_overlap", 0.0, 0.0, 0.5, false, false);
     const double r_big = s.radius_std > 0 ? s.radius_max : s.radius_mean;
     if (s.method == InsertionSpec::Method::random) {
       // Lattice-only keys would be silently ignored.
       for (const char* k : {"spacing", "jitter"})
         if (in.has(k)) in.fail(k, "applies to method: lattice only");
-    } else if ((s.spacing > 0 ? s.spacing : 2.2 * r_big) - 2.0 * s.jitter < 2.0 * r_big) {
+    } else if ((s.spacing > 0 ? s.spacing : 2.2 * r_big) - 2.0 * s.jitter <
+               (2.0 - allowed_overlap) * r_big * (1 - 1e-12)) {
       // Neighbouring sites closer than a diameter start with huge overlaps.
-      in.fail(
-          in.has("spacing") ? "spacing" : "jitter",
-          "lattice spacing - 2 jitter must be >= the largest diameter " + fmt(2.0 * r_big, " m"));
+      in.fail(in.has("spacing") ? "spacing" : "jitter",
+              allowed_overlap > 0
+                  ? "lattice spacing - 2 jitter must be >= (2 - max_overlap) x the largest "
+                    "radius " + fmt((2.0 - allowed_overlap) * r_big, " m")
+                  : "lattice spacing - 2 jitter must be >= the largest diameter " +
+                        fmt(2.0 * r_big, " m"));
     }
+    if (s.method == InsertionSpec::Method::random && in.has("max_overlap"))
+      in.fail("max_overlap", "applies to method: lattice only");
     // Particles whose centre lies outside the domain are lost at the first step.
     if (((s.lo.array() + r_big) < cfg.domain.lo.array()).any() ||
         ((s.hi.array() - r_big) > cfg.domain.hi.array()).any())
       in.fail("region", "particle centres would lie outside simulation.domain");
     s.velocity = in.vec3("velocity", Vec3::Zero());
+    plan.max_insertion_speed = std::max(plan.max_insertion_speed, s.velocity.norm());
     s.seed = seed + 7919ULL * static_cast<std::uint64_t>(k++);
     in.finish();
     const double r0 = s.radius_std > 0 ? s.radius_min : s.radius_mean;

@@ -1,0 +1,197 @@
+#!/usr/bin/env bash
+# End-to-end: faults that lose nothing (issue 10).
+#  - SIGTERM to mpirun (forwarded to the 2 ranks) mid-run: exit 143, a
+#    final checkpoint at the stop step that is complete, no summary.json;
+#    the restart from it reaches the last step with the right step count;
+#  - SIGINT to a 1-rank run: exit 130, same checkpoint;
+#  - SIGKILL of a 2-rank run between checkpoints: the newest checkpoint is
+#    complete and continues; the steps lost are printed (<= one interval);
+#  - an output write failing mid-run (SEEDDEM_FAULT=io:STEP, and a tmpfs
+#    remounted read-only when mount is allowed): exit 3, a message naming
+#    the file and the last complete checkpoint, which is intact and restarts.
+#   bash signal_checkpoint.sh <path-to-seeddem> <source-dir>
+set -u
+source "$(dirname "$0")/lib.bash"
+e2e_init "$@"
+PY=/usr/bin/python3
+MPI=(mpirun -np 2 --bind-to core)
+
+SCENE=$WORK/long.yaml
+write_tiny_scene "$SCENE"
+# 3 s of the tiny scene: ~104k steps, long enough to be stopped mid-run.
+sed -i -e 's/duration: 0.01/duration: 3.0/' "$SCENE"
+cat >>"$SCENE" <<'EOF2'
+output:
+  snapshot_interval: 0.01
+  vtk: {enabled: false}
+  checkpoint: {interval: 0.25, keep: 3}
+EOF2
+STEPS=$("$SEEDDEM" check "$SCENE" | awk '$1 == "steps" {print $2}')
+CKSTEPS=$("$SEEDDEM" check "$SCENE" --set simulation.duration=0.25 | awk '$1 == "steps" {print $2}')
+
+# checkpoint_ok FILE: readable, 50 particles; prints its step.
+checkpoint_ok() {
+  $PY - "$1" <<'EOF2'
+import sys, h5py
+with h5py.File(sys.argv[1], "r") as h:
+    assert h["particles/gid"].shape[0] == 50
+    assert h["particles/x"].shape[0] == 50
+    print(int(h.attrs["step"]))
+EOF2
+}
+# last_snapshot_step RESULTS.h5
+last_snapshot_step() {
+  $PY -c "import sys, h5py; print(int(sorted(h5py.File(sys.argv[1], 'r')['snapshots'])[-1][5:]))" "$1"
+}
+# wait_for_checkpoints DIR N: until N complete checkpoints exist (<= 120 s)
+wait_for_checkpoints() {
+  for _ in $(seq 1 1200); do
+    [ "$(ls "$1/checkpoints" 2>/dev/null | grep -c '\.h5$')" -ge "$2" ] && return 0
+    sleep 0.1
+  done
+  return 1
+}
+
+# --- SIGTERM to mpirun ---------------------------------------------------------
+"${MPI[@]}" "$SEEDDEM" run "$SCENE" --out "$WORK/term" >"$WORK/term.out" 2>&1 &
+MPID=$!
+wait_for_checkpoints "$WORK/term" 1
+sleep 0.5
+kill -TERM "$MPID"
+wait "$MPID"
+code=$?
+last=$(ls "$WORK/term/checkpoints" | grep '\.h5$' | sort | tail -1)
+# mpirun forwards SIGTERM to the ranks (SIGCONT, 1 s, SIGTERM, 1 s, SIGKILL:
+# odls_base_sigkill_timeout) and exits with its own code 1; the ranks exit
+# with 143 and rank 0 says so.
+if [ "$code" -ne 0 ] && grep -q "stopped by signal 15 (SIGTERM)" "$WORK/term.out" &&
+  grep -q "exit code 143" "$WORK/term.out"; then
+  e2e_pass "SIGTERM to mpirun (mpirun exit $code): ranks exit 143: $(grep -o 'stopped by signal.*' "$WORK/term.out" | head -1)"
+else
+  e2e_fail "SIGTERM to mpirun: exit $code, want the ranks' 143 and the message" "$(tail -8 "$WORK/term.out")"
+fi
+stop_step=$(grep -o 'stopped by signal 15 (SIGTERM) at step [0-9]*' "$WORK/term.out" | grep -o '[0-9]*$')
+if ck=$(checkpoint_ok "$WORK/term/checkpoints/$last") && [ "$ck" = "$stop_step" ]; then
+  e2e_pass "SIGTERM: the final checkpoint $last is complete, at the stop step $ck"
+else
+  e2e_fail "SIGTERM: checkpoint $last (step ${ck:-?}) vs stop step ${stop_step:-?}"
+fi
+if [ -e "$WORK/term/summary.json" ]; then e2e_fail "SIGTERM: a summary.json as if the run had finished"
+else e2e_pass "SIGTERM: no summary.json (the run did not finish)"; fi
+if [ "$(last_snapshot_step "$WORK/term/results.h5")" = "$stop_step" ]; then
+  e2e_pass "SIGTERM: results.h5 flushed up to the stop step"
+else e2e_fail "SIGTERM: results.h5 ends at $(last_snapshot_step "$WORK/term/results.h5")"; fi
+if timeout 600 "${MPI[@]}" "$SEEDDEM" run "$SCENE" --quiet --out "$WORK/term" --restart "$WORK/term" \
+  >"$WORK/term2.out" 2>&1; then
+  s=$(json_get "$WORK/term/summary.json" cost.steps)
+  ls=$(last_snapshot_step "$WORK/term/results.h5")
+  p=$(json_get "$WORK/term/summary.json" metrics.particles)
+  if [ "$s" = "$STEPS" ] && [ "$ls" = "$STEPS" ] && [ "${p%.0}" = 50 ]; then
+    e2e_pass "SIGTERM: the restart from step $stop_step reaches step $ls of $STEPS, $p particles"
+  else e2e_fail "SIGTERM: restarted run: steps $s, last snapshot $ls, want $STEPS; particles $p"; fi
+else
+  e2e_fail "SIGTERM: the restart exits 0" "$(tail -8 "$WORK/term2.out")"
+fi
+
+# --- SIGTERM to the ranks themselves (what a batch scheduler does) --------------
+"${MPI[@]}" "$SEEDDEM" run "$SCENE" --quiet --out "$WORK/rterm" >"$WORK/rterm.out" 2>&1 &
+MPID=$!
+wait_for_checkpoints "$WORK/rterm" 1
+kill -TERM $(pgrep -P "$MPID")
+wait "$MPID"
+code=$?
+last=$(ls "$WORK/rterm/checkpoints" | grep '\.h5$' | sort | tail -1)
+if [ "$code" -eq 143 ] && ck=$(checkpoint_ok "$WORK/rterm/checkpoints/$last") &&
+  grep -q "stopped by signal 15 (SIGTERM) at step $ck " "$WORK/rterm.out"; then
+  e2e_pass "SIGTERM to both ranks: mpirun exits 143, checkpoint at the stop step $ck"
+else
+  e2e_fail "SIGTERM to both ranks: exit $code, want 143" "$(tail -5 "$WORK/rterm.out")"
+fi
+
+# --- SIGINT to a 1-rank run ------------------------------------------------------
+"$SEEDDEM" run "$SCENE" --out "$WORK/int" >"$WORK/int.out" 2>&1 &
+RPID=$!
+wait_for_checkpoints "$WORK/int" 1
+kill -INT "$RPID"
+wait "$RPID"
+code=$?
+last=$(ls "$WORK/int/checkpoints" | grep '\.h5$' | sort | tail -1)
+if [ "$code" -eq 130 ] && ck=$(checkpoint_ok "$WORK/int/checkpoints/$last") &&
+  grep -q "stopped by signal 2 (SIGINT) at step $ck " "$WORK/int.out"; then
+  e2e_pass "SIGINT (1 rank): exit 130, checkpoint at the stop step $ck"
+else
+  e2e_fail "SIGINT: exit $code, want 130" "$(tail -5 "$WORK/int.out")"
+fi
+
+# --- SIGKILL between checkpoints ---------------------------------------------------
+setsid "${MPI[@]}" "$SEEDDEM" run "$SCENE" --quiet --out "$WORK/kill" >"$WORK/kill.out" 2>&1 &
+KPID=$!
+wait_for_checkpoints "$WORK/kill" 2
+sleep 1.3  # between two checkpoints
+kill -KILL -- "-$KPID" 2>/dev/null
+wait "$KPID" 2>/dev/null
+last=$(ls "$WORK/kill/checkpoints" | grep '\.h5$' | sort | tail -1)
+if ck=$(checkpoint_ok "$WORK/kill/checkpoints/$last"); then
+  e2e_pass "SIGKILL: the newest checkpoint $last is complete ($(ls "$WORK/kill/checkpoints" | grep -c '\.tmp$') .tmp left)"
+else
+  e2e_fail "SIGKILL: newest checkpoint $last unreadable" "$(ls -la "$WORK/kill/checkpoints")"
+fi
+# The killed run got at least to its last snapshot (results.h5 is closed
+# between writes); steps lost = that step - the checkpoint's (+ < 1 snapshot).
+reached=$(last_snapshot_step "$WORK/kill/results.h5" 2>/dev/null || echo "?")
+if timeout 600 "${MPI[@]}" "$SEEDDEM" run "$SCENE" --quiet --out "$WORK/kill" --restart "$WORK/kill" \
+  >"$WORK/kill2.out" 2>&1 && [ "$(json_get "$WORK/kill/summary.json" cost.steps)" = "$STEPS" ] &&
+  [ "$(last_snapshot_step "$WORK/kill/results.h5")" = "$STEPS" ]; then
+  lost=$((reached - ck))
+  if [ "$lost" -le "$CKSTEPS" ]; then
+    e2e_pass "SIGKILL: continued from step $ck to $STEPS; steps lost: $lost (+ < 1 snapshot interval), checkpoint interval $CKSTEPS"
+  else e2e_fail "SIGKILL: lost $lost steps, more than one checkpoint interval $CKSTEPS"; fi
+else
+  e2e_fail "SIGKILL: the restart reaches the end" "$(tail -8 "$WORK/kill2.out")"
+fi
+
+# --- an output write that fails mid-run (injected) --------------------------------
+SHORT=(--set simulation.duration=0.6)
+SEEDDEM_FAULT=io:12000 timeout 300 "${MPI[@]}" "$SEEDDEM" run "$SCENE" "${SHORT[@]}" --quiet \
+  --out "$WORK/io" >"$WORK/io.out" 2>&1
+code=$?
+last=$(ls "$WORK/io/checkpoints" | grep '\.h5$' | sort | tail -1)
+if [ "$code" -eq 3 ] && grep -q "writing $WORK/io/results.h5" "$WORK/io.out" &&
+  grep -q "the last complete checkpoint is $WORK/io/checkpoints/$last" "$WORK/io.out" &&
+  checkpoint_ok "$WORK/io/checkpoints/$last" >/dev/null; then
+  e2e_pass "failed write (injected): exit 3 naming results.h5 and the intact $last"
+else
+  e2e_fail "failed write (injected): exit $code" "$(tail -6 "$WORK/io.out")"
+fi
+if timeout 300 "${MPI[@]}" "$SEEDDEM" run "$SCENE" "${SHORT[@]}" --quiet --out "$WORK/io" \
+  --restart "$WORK/io" >"$WORK/io2.out" 2>&1; then
+  e2e_pass "failed write: the run continues from $last"
+else e2e_fail "failed write: restart" "$(tail -5 "$WORK/io2.out")"; fi
+
+# --- the output file system turns read-only mid-run -------------------------------
+mkdir -p "$WORK/ro"
+if mount -t tmpfs -o size=64m tmpfs "$WORK/ro" 2>/dev/null; then
+  "${MPI[@]}" "$SEEDDEM" run "$SCENE" --quiet --out "$WORK/ro/out" >"$WORK/ro.out" 2>&1 &
+  MPID=$!
+  wait_for_checkpoints "$WORK/ro/out" 1
+  sleep 0.3
+  mount -o remount,ro "$WORK/ro"
+  timeout 120 tail --pid="$MPID" -f /dev/null
+  wait "$MPID"
+  code=$?
+  last=$(ls "$WORK/ro/out/checkpoints" | grep '\.h5$' | sort | tail -1)
+  mkdir -p "$WORK/ro2/checkpoints"
+  cp "$WORK/ro/out/checkpoints/$last" "$WORK/ro2/checkpoints/"
+  umount "$WORK/ro"
+  if [ "$code" -eq 3 ] && grep -q "Read-only file system" "$WORK/ro.out" &&
+    grep -q "the last complete checkpoint is" "$WORK/ro.out" &&
+    checkpoint_ok "$WORK/ro2/checkpoints/$last" >/dev/null; then
+    e2e_pass "read-only output mid-run: exit 3: $(grep -o 'error: writing output: [^:]*' "$WORK/ro.out" | head -1); $last intact"
+  else
+    e2e_fail "read-only output mid-run: exit $code" "$(grep -v '^  *#\|HDF5-DIAG\|major:\|minor:' "$WORK/ro.out" | tail -6)"
+  fi
+else
+  echo "skip  read-only check: mounting a tmpfs is not allowed here"
+fi
+
+e2e_finish

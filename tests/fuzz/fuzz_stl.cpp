@@ -1,0 +1,31 @@
+// libFuzzer harness: bytes as an STL file through read_stl (the layout
+// checks, then VTK's reader and the degenerate-triangle filter).
+#include <unistd.h>
+
+#include <cstdint>
+#include <exception>
+#include <fstream>
+#include <string>
+
+#include "io/stl_reader.hpp"
+
+namespace {
+std::string g_path;
+}
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  g_path = "/dev/shm/seeddem_fuzz_stl_" + std::to_string(::getpid()) + ".stl";
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  {
+    std::ofstream f(g_path, std::ios::binary | std::ios::trunc);
+    f.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  }
+  try {
+    seeddem::read_stl(g_path, 1.0);
+  } catch (const std::exception&) {
+  }
+  return 0;
+}
