@@ -11,6 +11,7 @@ endif()
 
 option(SEEDDEM_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(SEEDDEM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SEEDDEM_BUILD_FUZZERS "Build the libFuzzer harnesses of tests/fuzz (needs clang++ with -fsanitize=fuzzer)" OFF)
 option(SEEDDEM_BUILD_BENCHMARKS "Build scaling/ (peer driver; micro-benchmarks if Google Benchmark is installed)" ON)
 
 add_compile_options(-Wall -Wextra)
@@ -45,6 +46,25 @@ configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/seeddem/versio
 add_subdirectory(src)
 if(SEEDDEM_BUILD_BENCHMARKS)
   add_subdirectory(scaling)
+endif()
+
+# The fuzzers are a separate project built with clang (tests/fuzz/CMakeLists.txt):
+# the harnesses and everything they reach are compiled with
+# -fsanitize=fuzzer-no-link,address,undefined. ~9 min at -j1 on the 2-core VM.
+if(SEEDDEM_BUILD_FUZZERS)
+  find_program(SEEDDEM_CLANGXX NAMES clang++ clang++-14)
+  find_program(SEEDDEM_CLANG NAMES clang clang-14)
+  if(SEEDDEM_CLANGXX AND SEEDDEM_CLANG)
+    include(ExternalProject)
+    ExternalProject_Add(seeddem_fuzzers
+      SOURCE_DIR ${CMAKE_SOURCE_DIR}/tests/fuzz
+      BINARY_DIR ${CMAKE_BINARY_DIR}/fuzz
+      CMAKE_ARGS -DCMAKE_CXX_COMPILER=${SEEDDEM_CLANGXX} -DCMAKE_C_COMPILER=${SEEDDEM_CLANG}
+                 -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+      INSTALL_COMMAND "" BUILD_ALWAYS ON)
+  else()
+    message(WARNING "SEEDDEM_BUILD_FUZZERS: clang/clang++ not found (Debian: clang libclang-rt-14-dev); no fuzzers")
+  endif()
 endif()
 
 if(SEEDDEM_BUILD_TESTS)

@@ -45,3 +45,12 @@ foreach(script ${E2E_SCRIPTS})
   set_tests_properties(e2e_${tname} PROPERTIES ENVIRONMENT "${SEEDDEM_MPIEXEC_ENV}" TIMEOUT 600
                        SKIP_RETURN_CODE 77)
 endforeach()
+
+# Every input that crashed a fuzzer (tests/fuzz/regressions/) replayed through
+# the normal build: a refusal (exit 2) or success, never a crash. The fuzzers
+# themselves are not built by scripts/test.sh (about 9 minutes with clang at
+# -j1, beyond CI's budget); see tests/fuzz/CMakeLists.txt.
+add_test(NAME fuzz_regressions
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay_regressions.sh $<TARGET_FILE:seeddem>
+                 ${CMAKE_SOURCE_DIR})
+set_tests_properties(fuzz_regressions PROPERTIES ENVIRONMENT "${SEEDDEM_MPIEXEC_ENV}" TIMEOUT 300)

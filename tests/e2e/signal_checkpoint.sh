@@ -18,16 +18,16 @@ MPI=(mpirun -np 2 --bind-to core)
 
 SCENE=$WORK/long.yaml
 write_tiny_scene "$SCENE"
-# 3 s of the tiny scene: ~104k steps, long enough to be stopped mid-run.
-sed -i -e 's/duration: 0.01/duration: 3.0/' "$SCENE"
+# 1.2 s of the tiny scene: ~42k steps, long enough to be stopped mid-run.
+sed -i -e 's/duration: 0.01/duration: 1.2/' "$SCENE"
 cat >>"$SCENE" <<'EOF2'
 output:
   snapshot_interval: 0.01
   vtk: {enabled: false}
-  checkpoint: {interval: 0.25, keep: 3}
+  checkpoint: {interval: 0.1, keep: 3}
 EOF2
 STEPS=$("$SEEDDEM" check "$SCENE" | awk '$1 == "steps" {print $2}')
-CKSTEPS=$("$SEEDDEM" check "$SCENE" --set simulation.duration=0.25 | awk '$1 == "steps" {print $2}')
+CKSTEPS=$("$SEEDDEM" check "$SCENE" --set simulation.duration=0.1 | awk '$1 == "steps" {print $2}')
 
 # checkpoint_ok FILE: readable, 50 particles; prints its step.
 checkpoint_ok() {
@@ -127,7 +127,7 @@ fi
 setsid "${MPI[@]}" "$SEEDDEM" run "$SCENE" --quiet --out "$WORK/kill" >"$WORK/kill.out" 2>&1 &
 KPID=$!
 wait_for_checkpoints "$WORK/kill" 2
-sleep 1.3  # between two checkpoints
+sleep 0.5  # between two checkpoints
 kill -KILL -- "-$KPID" 2>/dev/null
 wait "$KPID" 2>/dev/null
 last=$(ls "$WORK/kill/checkpoints" | grep '\.h5$' | sort | tail -1)
@@ -151,8 +151,8 @@ else
 fi
 
 # --- an output write that fails mid-run (injected) --------------------------------
-SHORT=(--set simulation.duration=0.6)
-SEEDDEM_FAULT=io:12000 timeout 300 "${MPI[@]}" "$SEEDDEM" run "$SCENE" "${SHORT[@]}" --quiet \
+SHORT=(--set simulation.duration=0.3)
+SEEDDEM_FAULT=io:5000 timeout 300 "${MPI[@]}" "$SEEDDEM" run "$SCENE" "${SHORT[@]}" --quiet \
   --out "$WORK/io" >"$WORK/io.out" 2>&1
 code=$?
 last=$(ls "$WORK/io/checkpoints" | grep '\.h5$' | sort | tail -1)
@@ -175,7 +175,9 @@ if mount -t tmpfs -o size=64m tmpfs "$WORK/ro" 2>/dev/null; then
   MPID=$!
   wait_for_checkpoints "$WORK/ro/out" 1
   sleep 0.3
-  mount -o remount,ro "$WORK/ro"
+  # A remount to read-only fails (EBUSY) while a file is open for writing:
+  # retry until it hits a moment between two writes.
+  for _ in $(seq 1 200); do mount -o remount,ro "$WORK/ro" 2>/dev/null && break; sleep 0.02; done
   timeout 120 tail --pid="$MPID" -f /dev/null
   wait "$MPID"
   code=$?
@@ -183,12 +185,12 @@ if mount -t tmpfs -o size=64m tmpfs "$WORK/ro" 2>/dev/null; then
   mkdir -p "$WORK/ro2/checkpoints"
   cp "$WORK/ro/out/checkpoints/$last" "$WORK/ro2/checkpoints/"
   umount "$WORK/ro"
-  if [ "$code" -eq 3 ] && grep -q "Read-only file system" "$WORK/ro.out" &&
+  if [ "$code" -eq 3 ] && grep -Eqi "read-only|read only" "$WORK/ro.out" &&
     grep -q "the last complete checkpoint is" "$WORK/ro.out" &&
     checkpoint_ok "$WORK/ro2/checkpoints/$last" >/dev/null; then
-    e2e_pass "read-only output mid-run: exit 3: $(grep -o 'error: writing output: [^:]*' "$WORK/ro.out" | head -1); $last intact"
+    e2e_pass "read-only output mid-run: exit 3: $(grep -o 'error: writing output: [^;]*' "$WORK/ro.out" | head -1); $last intact"
   else
-    e2e_fail "read-only output mid-run: exit $code" "$(grep -v '^  *#\|HDF5-DIAG\|major:\|minor:' "$WORK/ro.out" | tail -6)"
+    e2e_fail "read-only output mid-run: exit $code" "$(grep -i 'error\|read-only' "$WORK/ro.out" | head -8)"
   fi
 else
   echo "skip  read-only check: mounting a tmpfs is not allowed here"

@@ -30,3 +30,10 @@ for h in scene stl; do
   grep -E 'ERROR: (AddressSanitizer|libFuzzer)|runtime error|deadly signal' "$work/fuzz_$h.log" | head -5
 done
 ls -la "$here/regressions/"
+# Timeouts and slow units are not crashes: under ASan a full-scale scene
+# (inputs/tray_k*.yaml: 130k-160k particles inserted) takes > 20 s to build
+# while `seeddem check` does it in 1.3 s. They are moved to the work folder;
+# only crashes and out-of-memory inputs stay as regressions.
+mkdir -p "$work/not_crashes"
+mv "$here"/regressions/*timeout-* "$here"/regressions/*slow-unit-* "$work/not_crashes/" 2>/dev/null
+ls "$here/regressions/"
