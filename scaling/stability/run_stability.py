@@ -192,9 +192,12 @@ def main():
     if "impact" in groups:
         for v in ([5] if a.quick else [1, 2, 5, 10, 20]):
             for E in ([E_SEED] if a.quick else [E_SEED, 1e8]):
+                # A contact at 20 m/s lasts ~6 steps: check every step, or the
+                # default interval of 10 can miss the whole impact.
                 rows.append(run_case(exe, a.out, "impact", "v_%g_E_%.0e" % (v, E),
                                      scene("impact", duration=0.004 + 0.01 / v, E=E, count=100,
-                                           zmax=0.006, velocity=-v, snapshot=1e-3)))
+                                           zmax=0.006, velocity=-v, snapshot=1e-3,
+                                           guards="{interval: 1}")))
     if "dense" in groups:
         for ov in ([0.2] if a.quick else [0.05, 0.1, 0.2]):
             sp = (2.0 - ov) * R
@@ -219,9 +222,13 @@ def main():
             dur = 0.15 + 0.025 / v
             rows.append(run_case(exe, a.out, "wall", "v_%g" % v,
                                  scene("wall", duration=dur, count=200, walls_extra=plate, zmax=0.02)))
+    csv_path = os.path.join(a.out, "stability.csv")
+    if a.only and os.path.exists(csv_path):  # keep the other groups' rows
+        old_rows = [r for r in csv.DictReader(open(csv_path)) if r["group"] not in groups]
+        rows = old_rows + rows
     keys = ["group", "case", "verdict", "exit", "stop_reason", "max_overlap_ratio", "max_speed_m_s",
             "energy_error", "steps", "lost", "wall_s"]
-    with open(os.path.join(a.out, "stability.csv"), "w", newline="") as f:
+    with open(csv_path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
         w.writeheader()
         for r in rows:

@@ -49,8 +49,9 @@ TriangleSoup read_stl(const std::string& path, double scale) {
         probe.read(buf, sizeof buf);
         for (std::streamsize k = 0; k < probe.gcount(); ++k) {
           const unsigned char c = static_cast<unsigned char>(buf[k]);
-          if (c >= 0x7f || (c < 0x20 && c != '\t' && c != '\n' && c != '\r' && c != '\f' &&
-                            c != '\v')) {
+          // vtksys::SystemTools::DetectFileType's notion of text: tab,
+          // LF, CR and 0x20..0x7e (a form feed counts as binary).
+          if (c >= 0x7f || (c < 0x20 && c != '\t' && c != '\n' && c != '\r')) {
             ascii = false;
             break;
           }
