@@ -137,6 +137,10 @@ def run_case(exe, out, group, label, yaml_text, energy=None, extra=()):
             if key in s:
                 row["stop_reason"] = key + " @ " + s.split("stopped at ")[-1].split(":")[0] if "stopped at" in s else key
                 break
+    # A stopped run's largest value is the one in the guard's message.
+    import re
+    m_ov = re.search(r"largest overlap ([0-9.e+-]+) %", err)
+    m_v = re.search(r"largest speed ([0-9.e+-]+) m/s", err)
     sj = os.path.join(d, "summary.json")
     row["max_overlap_ratio"] = row["max_speed_m_s"] = row["energy_error"] = ""
     row["steps"] = ""
@@ -153,6 +157,10 @@ def run_case(exe, out, group, label, yaml_text, energy=None, extra=()):
                 row["max_overlap_ratio"] = "%.4g" % h["timeseries/thermo/max_overlap_ratio"][:].max()
         except Exception:
             pass
+        if m_ov:
+            row["max_overlap_ratio"] = "%.4g" % (float(m_ov.group(1)) / 100)
+        if m_v:
+            row["max_speed_m_s"] = "%.4g" % float(m_v.group(1))
     if energy and os.path.exists(os.path.join(d, "results.h5")):
         try:
             e = energies(os.path.join(d, "results.h5"), **energy)

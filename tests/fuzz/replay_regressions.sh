@@ -13,6 +13,9 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 export OMPI_MCA_orte_tmpdir_base=$tmp/.ompi
 mkdir -p "$OMPI_MCA_orte_tmpdir_base"
+# 2 GB of address space: an input that made a reader allocate gigabytes
+# (the stl_oom_* ones) fails here instead of passing slowly.
+ulimit -v 2000000
 n=0
 fail=0
 for f in "$dir"/scene_* "$dir"/stl_*; do

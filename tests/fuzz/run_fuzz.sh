@@ -2,7 +2,7 @@
 # Runs both libFuzzer harnesses for SECONDS each, one after the other, on
 # one core at nice 10, from the seed corpus (inputs/*.yaml, the tiny e2e
 # scene, tests/fuzz/corpus/stl). New crashers go to tests/fuzz/regressions/.
-#   bash tests/fuzz/run_fuzz.sh BUILD-FUZZ-DIR [SECONDS]   (default 600)
+#   bash tests/fuzz/run_fuzz.sh BUILD-FUZZ-DIR [SECONDS] ["scene stl"]   (default 600, both)
 set -u
 build=$1
 secs=${2:-600}
@@ -16,7 +16,7 @@ write_tiny_scene "$work/corpus_scene/tiny.yaml"
 cp "$here"/corpus/stl/*.stl "$work/corpus_stl/"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_ess_singleton_isolated=1
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1
-for h in scene stl; do
+for h in ${3:-scene stl}; do
   echo "== fuzz_$h for $secs s"
   # -fork=1 with -ignore_*: one worker at a time (one core) that is
   # restarted after a crash, so one run collects every finding.
@@ -35,5 +35,5 @@ ls -la "$here/regressions/"
 # while `seeddem check` does it in 1.3 s. They are moved to the work folder;
 # only crashes and out-of-memory inputs stay as regressions.
 mkdir -p "$work/not_crashes"
-mv "$here"/regressions/*timeout-* "$here"/regressions/*slow-unit-* "$work/not_crashes/" 2>/dev/null
+mv "$here"/regressions/scene_*timeout-* "$here"/regressions/*slow-unit-* "$work/not_crashes/" 2>/dev/null
 ls "$here/regressions/"
