@@ -25,6 +25,7 @@ import csv
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -110,6 +111,7 @@ def energies(results, E, wall_E=E_AL):
 
 def run_case(exe, out, group, label, yaml_text, energy=None, extra=()):
     d = os.path.join(out, group + "_" + label)
+    shutil.rmtree(d, ignore_errors=True)  # a stopped run writes no summary.json: no stale one
     os.makedirs(d, exist_ok=True)
     path = os.path.join(d, "scene.yaml")
     with open(path, "w") as f:
@@ -139,8 +141,9 @@ def run_case(exe, out, group, label, yaml_text, energy=None, extra=()):
                 break
     # A stopped run's largest value is the one in the guard's message.
     import re
-    m_ov = re.search(r"largest overlap ([0-9.e+-]+) %", err)
-    m_v = re.search(r"largest speed ([0-9.e+-]+) m/s", err)
+    stop_line = msg[0] if msg else ""
+    m_ov = re.search(r"largest overlap ([0-9.e+-]+) %", stop_line)
+    m_v = re.search(r"largest speed ([0-9.e+-]+) m/s", stop_line)
     sj = os.path.join(d, "summary.json")
     row["max_overlap_ratio"] = row["max_speed_m_s"] = row["energy_error"] = ""
     row["steps"] = ""
