@@ -53,7 +53,14 @@ wait_for_checkpoints() {
 }
 
 # --- SIGTERM to mpirun ---------------------------------------------------------
-"${MPI[@]}" "$SEEDDEM" run "$SCENE" --out "$WORK/term" >"$WORK/term.out" 2>&1 &
+# Open MPI 4.1 passes a SIGTERM of mpirun on as SIGCONT, wait
+# odls_base_sigkill_timeout (default 1 s), SIGTERM, wait again, SIGKILL. One
+# second is too short for the final checkpoint on a loaded machine (seen:
+# 100 steps/s under load 8), so this run gets 3 s and a longer scene.
+TERM_SET=(--set simulation.duration=4)
+TSTEPS=$("$SEEDDEM" check "$SCENE" "${TERM_SET[@]}" | awk '$1 == "steps" {print $2}')
+"${MPI[@]}" --mca odls_base_sigkill_timeout 3 "$SEEDDEM" run "$SCENE" "${TERM_SET[@]}" \
+  --out "$WORK/term" >"$WORK/term.out" 2>&1 &
 MPID=$!
 wait_for_checkpoints "$WORK/term" 1
 sleep 0.5
@@ -81,14 +88,14 @@ else e2e_pass "SIGTERM: no summary.json (the run did not finish)"; fi
 if [ "$(last_snapshot_step "$WORK/term/results.h5")" = "$stop_step" ]; then
   e2e_pass "SIGTERM: results.h5 flushed up to the stop step"
 else e2e_fail "SIGTERM: results.h5 ends at $(last_snapshot_step "$WORK/term/results.h5")"; fi
-if timeout 600 "${MPI[@]}" "$SEEDDEM" run "$SCENE" --quiet --out "$WORK/term" --restart "$WORK/term" \
-  >"$WORK/term2.out" 2>&1; then
+if timeout 600 "${MPI[@]}" "$SEEDDEM" run "$SCENE" "${TERM_SET[@]}" --quiet --out "$WORK/term" \
+  --restart "$WORK/term" >"$WORK/term2.out" 2>&1; then
   s=$(json_get "$WORK/term/summary.json" cost.steps)
   ls=$(last_snapshot_step "$WORK/term/results.h5")
   p=$(json_get "$WORK/term/summary.json" metrics.particles)
-  if [ "$s" = "$STEPS" ] && [ "$ls" = "$STEPS" ] && [ "${p%.0}" = 50 ]; then
-    e2e_pass "SIGTERM: the restart from step $stop_step reaches step $ls of $STEPS, $p particles"
-  else e2e_fail "SIGTERM: restarted run: steps $s, last snapshot $ls, want $STEPS; particles $p"; fi
+  if [ "$s" = "$TSTEPS" ] && [ "$ls" = "$TSTEPS" ] && [ "${p%.0}" = 50 ]; then
+    e2e_pass "SIGTERM: the restart from step $stop_step reaches step $ls of $TSTEPS, $p particles"
+  else e2e_fail "SIGTERM: restarted run: steps $s, last snapshot $ls, want $TSTEPS; particles $p"; fi
 else
   e2e_fail "SIGTERM: the restart exits 0" "$(tail -8 "$WORK/term2.out")"
 fi
