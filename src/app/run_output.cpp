@@ -44,6 +44,10 @@ std::string checkpoint_name(long long step) {
 // plus ~6 contacts of 5 values each: for the free-space check.
 constexpr double kCheckpointBytesPerParticle = 8.0 * 21 + 8 + 6 * 5 * 8;
 constexpr double kSnapshotBytesPerParticle = 8.0 * 16;
+// Rigid bodies add q (4), L (3), inverse inertia (3) and the shape index to
+// a checkpoint, q, L and the shape index to a snapshot.
+constexpr double kCheckpointBytesPerBody = 8.0 * 10 + 4;
+constexpr double kSnapshotBytesPerBody = 8.0 * 7 + 4;
 
 }  // namespace
 
@@ -65,6 +69,7 @@ RunInfo make_run_info(Scene& scene, const std::string& input_file,
     info.materials.push_back(scene.sim->materials().material(m));
   info.particles = scene.sim->global_count();
   info.dt = scene.plan.dt;
+  info.shapes = scene.sim->shapes;
   for (const Wall& w : scene.sim->walls) {
     info.wall_names.push_back(w.name);
     for (const WallRegion& r : w.regions) info.region_names.push_back(w.name + "/" + r.name);
@@ -260,8 +265,8 @@ void RunOutput::check_free_space(double bytes_needed, const char* what) const {
 
 void RunOutput::write_checkpoint_now() {
   const Simulation& sim = *scene_.sim;
-  check_free_space(kCheckpointBytesPerParticle * static_cast<double>(info_.particles),
-                   "checkpoint");
+  const double per = kCheckpointBytesPerParticle + (sim.shapes.empty() ? 0 : kCheckpointBytesPerBody);
+  check_free_space(per * static_cast<double>(info_.particles), "checkpoint");
   RunState state;
   state.series = tables();
   scene_.save_state(state.scene_state);
@@ -292,7 +297,8 @@ void RunOutput::after_step(long long step, bool last) {
   auto due = [&](long long every) { return last || step == 0 || (every > 0 && step % every == 0); };
   bool wrote = false;
   if (plan_.hdf5 && due(plan_.snapshot_every)) {
-    check_free_space(kSnapshotBytesPerParticle * static_cast<double>(info_.particles), "snapshot");
+    const double per = kSnapshotBytesPerParticle + (sim.shapes.empty() ? 0 : kSnapshotBytesPerBody);
+    check_free_space(per * static_cast<double>(info_.particles), "snapshot");
     results_->write_snapshot(sim);
     wrote = true;
   }

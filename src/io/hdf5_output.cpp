@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -454,6 +455,123 @@ void write_run_attrs(hid_t file, const RunInfo& info) {
   write_attr(file, "region_names", join_lines(info.region_names));
 }
 
+// /shapes: the scene's shape table (docs/output.md), written by rank 0's
+// rows inside collective calls. Sub-spheres of all shapes back to back;
+// shape s owns rows [sphere_start[s], sphere_start[s + 1]).
+void write_shape_table(MPI_Comm comm, hid_t loc, const ShapeTable& table, double* bytes) {
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  H5Handle g = create_group(loc, "shapes");
+  std::vector<std::string> names, kinds;
+  const hsize_t ns = table.shapes.size();
+  std::vector<double> axes, bound, volume, offset, radius;
+  std::vector<std::int64_t> start{0};
+  for (const Shape& sh : table.shapes) {
+    names.push_back(sh.name);
+    kinds.push_back(sh.kind == ShapeKind::multisphere ? "multisphere" : "ellipsoid");
+    for (int c = 0; c < 3; ++c) axes.push_back(sh.axes[c]);
+    bound.push_back(sh.bounding_radius);
+    volume.push_back(sh.volume);
+    for (const SubSphere& ss : sh.spheres) {
+      for (int c = 0; c < 3; ++c) offset.push_back(ss.offset[c]);
+      radius.push_back(ss.radius);
+    }
+    start.push_back(static_cast<std::int64_t>(radius.size()));
+  }
+  const hsize_t np = radius.size();
+  write_attr(g, "names", join_lines(names));
+  write_attr(g, "kinds", join_lines(kinds));
+  write_attr(g, "frame",
+             std::string("body frame = principal axes: semi_axes along body x, y, z; a "
+                         "particle's orientation q rotates body to world (x_world = x + R(q) "
+                         "sphere_offset)"));
+  const hsize_t me_s = rank == 0 ? ns : 0, me_s1 = rank == 0 ? ns + 1 : 0,
+                me_p = rank == 0 ? np : 0;
+  write_rows(g, "semi_axes", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, axes.data(), ns, 0, me_s, 3, 0,
+             "m", bytes);
+  write_rows(g, "bounding_radius", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, bound.data(), ns, 0, me_s,
+             1, 0, "m", bytes);
+  write_rows(g, "volume", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, volume.data(), ns, 0, me_s, 1, 0,
+             "m^3", bytes);
+  write_rows(g, "sphere_start", H5T_NATIVE_INT64, H5T_STD_I64LE, start.data(), ns + 1, 0, me_s1,
+             1, 0, "-", bytes);
+  write_rows(g, "sphere_offset", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, offset.data(), np, 0, me_p, 3,
+             0, "m", bytes);
+  write_rows(g, "sphere_radius", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, radius.data(), np, 0, me_p, 1,
+             0, "m", bytes);
+}
+
+ShapeTable read_shape_table(hid_t loc) {
+  ShapeTable table;
+  if (!has_link(loc, "shapes")) return table;
+  H5Handle g = open_group(loc, "shapes");
+  const std::vector<std::string> names = split_lines(read_attr_string(g, "names"));
+  const std::vector<std::string> kinds = split_lines(read_attr_string(g, "kinds"));
+  std::vector<double> axes, bound, volume, offset, radius;
+  std::vector<std::int64_t> start;
+  const hsize_t all = static_cast<hsize_t>(-1);
+  read_rows(g.get(), "semi_axes", H5T_NATIVE_DOUBLE, 0, all, axes);
+  read_rows(g.get(), "bounding_radius", H5T_NATIVE_DOUBLE, 0, all, bound);
+  read_rows(g.get(), "volume", H5T_NATIVE_DOUBLE, 0, all, volume);
+  read_rows(g.get(), "sphere_start", H5T_NATIVE_INT64, 0, all, start);
+  read_rows(g.get(), "sphere_offset", H5T_NATIVE_DOUBLE, 0, all, offset);
+  read_rows(g.get(), "sphere_radius", H5T_NATIVE_DOUBLE, 0, all, radius);
+  const std::size_t ns = bound.size();
+  if (names.size() != ns || kinds.size() != ns || axes.size() != 3 * ns ||
+      start.size() != ns + 1 || static_cast<std::size_t>(start[ns]) != radius.size() ||
+      offset.size() != 3 * radius.size())
+    throw OutputError("/shapes: inconsistent shape table");
+  for (std::size_t s = 0; s < ns; ++s) {
+    Shape sh;
+    sh.name = names[s];
+    sh.kind = kinds[s] == "ellipsoid" ? ShapeKind::ellipsoid : ShapeKind::multisphere;
+    sh.axes = Vec3(axes[3 * s], axes[3 * s + 1], axes[3 * s + 2]);
+    sh.bounding_radius = bound[s];
+    sh.volume = volume[s];
+    for (std::int64_t k = start[s]; k < start[s + 1]; ++k)
+      sh.spheres.push_back({Vec3(offset[3 * k], offset[3 * k + 1], offset[3 * k + 2]), radius[k]});
+    table.shapes.push_back(std::move(sh));
+  }
+  return table;
+}
+
+// Differences between the checkpoint's shape table and the input's ("" if
+// none): a restarted clump run must see the clumps it was written with.
+std::string shape_table_difference(const ShapeTable& ck, const ShapeTable& in) {
+  std::ostringstream o;
+  o.precision(10);
+  if (ck.shapes.size() != in.shapes.size()) {
+    o << ck.shapes.size() << " particle shapes in the checkpoint, " << in.shapes.size()
+      << " in the input";
+    return o.str();
+  }
+  auto close = [](double a, double b) { return std::abs(a - b) <= 1e-12 * std::abs(b) + 1e-18; };
+  for (std::size_t s = 0; s < ck.shapes.size(); ++s) {
+    const Shape &a = ck.shapes[s], &b = in.shapes[s];
+    std::ostringstream m;
+    m.precision(10);
+    if (a.kind != b.kind) m << " kind differs";
+    if (!(close(a.axes[0], b.axes[0]) && close(a.axes[1], b.axes[1]) &&
+          close(a.axes[2], b.axes[2])))
+      m << " semi_axes (" << a.axes.transpose() << ") vs (" << b.axes.transpose() << ")";
+    if (a.spheres.size() != b.spheres.size()) {
+      m << " spheres " << a.spheres.size() << " vs " << b.spheres.size();
+    } else {
+      for (std::size_t k = 0; k < a.spheres.size(); ++k)
+        if (!close(a.spheres[k].radius, b.spheres[k].radius) ||
+            (a.spheres[k].offset - b.spheres[k].offset).norm() > 1e-12 * b.bounding_radius) {
+          m << " sub-sphere " << k << " differs";
+          break;
+        }
+    }
+    if (m.tellp() > 0) {
+      if (o.tellp() > 0) o << "; ";
+      o << "shape " << s << ":" << m.str() << " (checkpoint vs input)";
+    }
+  }
+  return o.str();
+}
+
 std::string step_name(long long step) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "step_%010lld", step);
@@ -554,6 +672,8 @@ ResultsFile::ResultsFile(MPI_Comm comm, std::string path, const RunInfo& info, i
     write_run_attrs(file, info);
     create_group(file, "snapshots");
     create_group(file, "timeseries");
+    // Shaped scenes only: a sphere scene's file has no /shapes.
+    if (!info.shapes.empty()) write_shape_table(comm_, file, info.shapes, &cost_.bytes);
     file.close("closing " + path_);
   }
   cost_.seconds += seconds_since(t0);
@@ -567,7 +687,11 @@ void ResultsFile::write_snapshot(const Simulation& sim) {
   // share of [0, max gid] (one alltoallv), sorts them and writes one
   // contiguous block at its MPI_Exscan offset. Contiguous blocks keep the
   // collective write and the deflate chunks simple and fast.
-  constexpr int kRow = 16;  // gid, material, rank, radius, x3, v3, omega3, f3
+  // gid, material, rank, radius, x3, v3, omega3, f3; shaped scenes add
+  // q (w, x, y, z), L3, shape. `shaped` is the same on every rank (the
+  // shape table is), so all agree on the row width and the datasets.
+  const bool shaped = !sim.shapes.empty();
+  const int kRow = shaped ? 24 : 16;
   long long max_gid = -1, local_max = -1;
   for (std::size_t i = 0; i < n; ++i) local_max = std::max<long long>(local_max, p.gid[i]);
   MPI_Allreduce(&local_max, &max_gid, 1, MPI_LONG_LONG, MPI_MAX, comm_);
@@ -592,6 +716,12 @@ void ResultsFile::write_snapshot(const Simulation& sim) {
       d[7 + k] = p.v[i][k];
       d[10 + k] = p.omega[i][k];
       d[13 + k] = p.f[i][k];
+    }
+    if (shaped) {
+      const Quat& q = p.q[i];
+      d[16] = q.w(), d[17] = q.x(), d[18] = q.y(), d[19] = q.z();
+      for (int k = 0; k < 3; ++k) d[20 + k] = p.angmom[i][k];
+      d[23] = p.shape[i];
     }
   }
   MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, comm_);
@@ -643,6 +773,20 @@ void ResultsFile::write_snapshot(const Simulation& sim) {
       for (int c = 0; c < 3; ++c) buf[3 * k + c] = recv_[order[k] * kRow + 4 + 3 * v + c];
     write_rows(g, vecs[v].first, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, buf.data(), T, O, M, 3,
                compression_, vecs[v].second, &cost_.bytes);
+  }
+  if (shaped) {
+    buf.resize(mine * 4);
+    for (std::size_t k = 0; k < mine; ++k)
+      for (int c = 0; c < 4; ++c) buf[4 * k + c] = recv_[order[k] * kRow + 16 + c];
+    write_rows(g, "orientation", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, buf.data(), T, O, M, 4,
+               compression_, "-", &cost_.bytes);
+    for (std::size_t k = 0; k < mine; ++k)
+      for (int c = 0; c < 3; ++c) buf[3 * k + c] = recv_[order[k] * kRow + 20 + c];
+    write_rows(g, "angular_momentum", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, buf.data(), T, O, M, 3,
+               compression_, "kg m^2/s", &cost_.bytes);
+    for (std::size_t k = 0; k < mine; ++k) ints[k] = static_cast<int>(recv_[order[k] * kRow + 23]);
+    write_rows(g, "shape", H5T_NATIVE_INT, H5T_STD_I32LE, ints.data(), T, O, M, 1, compression_,
+               "-", &cost_.bytes);
   }
   g.close("closing snapshot group");
   snaps.close("closing /snapshots");
@@ -725,19 +869,41 @@ void write_checkpoint(MPI_Comm comm, const std::string& path, const Simulation& 
       for (const auto& [name, vec] : vectors)
         write_rows(g, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, vec->data()->data(), T, O, M, 3, 0,
                    nullptr, &bytes);
+      if (!sim.shapes.empty()) {
+        // Rigid bodies: shape index, orientation (w, x, y, z; Eigen stores
+        // x, y, z, w), world angular momentum, inverse principal moments.
+        write_rows(g, "shape", H5T_NATIVE_INT, H5T_STD_I32LE, p.shape.data(), T, O, M, 1, 0, "-",
+                   &bytes);
+        std::vector<double> q(4 * p.n_local);
+        for (std::size_t i = 0; i < p.n_local; ++i) {
+          q[4 * i] = p.q[i].w(), q[4 * i + 1] = p.q[i].x();
+          q[4 * i + 2] = p.q[i].y(), q[4 * i + 3] = p.q[i].z();
+        }
+        write_rows(g, "q", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, q.data(), T, O, M, 4, 0, nullptr,
+                   &bytes);
+        write_rows(g, "angmom", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.angmom.data()->data(), T, O,
+                   M, 3, 0, nullptr, &bytes);
+        write_rows(g, "inv_inertia_body", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE,
+                   p.inv_inertia_body.data()->data(), T, O, M, 3, 0, nullptr, &bytes);
+      }
     }
+    if (!sim.shapes.empty()) write_shape_table(comm, file, sim.shapes, &bytes);
 
     {  // contact springs keyed by global ids, each contact once
       HistoryStore pair, wall;
       sim.export_history(pair, wall);
       // An owned-ghost pair is listed (with the same spring) on both ranks:
-      // keep it on the rank owning the lower gid.
+      // keep it on the rank owning the lower gid. Multi-sphere springs are
+      // keyed by sub-sphere ids (body gid << kSubShift | k): their owner is
+      // the body's.
+      const int shift = sim.shapes.has_multisphere() ? kSubShift : 0;
       std::vector<std::int64_t> owned(p.gid.begin(), p.gid.begin() + p.n_local);
       std::sort(owned.begin(), owned.end());
       std::vector<HistoryRecord>& pr = pair.records();
       pr.erase(std::remove_if(pr.begin(), pr.end(),
                               [&](const HistoryRecord& r) {
-                                return !std::binary_search(owned.begin(), owned.end(), r.key_a);
+                                return !std::binary_search(owned.begin(), owned.end(),
+                                                           r.key_a >> shift);
                               }),
                pr.end());
       H5Handle g = create_group(file, "history");
@@ -846,6 +1012,7 @@ CheckpointHeader read_checkpoint_header(MPI_Comm comm, const std::string& path) 
   read_rows(g.get(), "poisson", H5T_NATIVE_DOUBLE, 0, static_cast<hsize_t>(-1), poisson);
   for (std::size_t k = 0; k < names.size() && k < density.size(); ++k)
     h.materials.push_back({names[k], density[k], modulus[k], poisson[k]});
+  h.shapes = read_shape_table(file);
   return h;
 }
 
@@ -881,6 +1048,11 @@ std::string checkpoint_incompatibility(const CheckpointHeader& h, const RunInfo&
         diff("material " + std::to_string(k) + ":" + m.str() + " (checkpoint vs input)");
     }
   }
+  if (h.shapes.empty() != info.shapes.empty())
+    diff(h.shapes.empty() ? "the checkpoint holds spheres only, the input has shaped particles"
+                          : "the checkpoint holds shaped particles, the input spheres only");
+  else if (const std::string d = shape_table_difference(h.shapes, info.shapes); !d.empty())
+    diff(d);
   if (h.dt != info.dt) {
     std::ostringstream m;
     m.precision(10);
@@ -905,6 +1077,13 @@ RunState read_checkpoint(MPI_Comm comm, const std::string& path, Simulation& sim
   const hsize_t lo = total * rank / size, hi = total * (rank + 1) / size, n = hi - lo;
   Particles& p = sim.particles;
   p = Particles();
+  // Rigid bodies: the arrays exist before they are filled.
+  const bool shaped = has_link(g, "q");
+  if (shaped != !sim.shapes.empty())
+    throw OutputError(path + (shaped ? ": the checkpoint holds shaped particles, the scene none"
+                                     : ": the checkpoint has no orientations, the scene has "
+                                       "shaped particles"));
+  if (shaped) p.enable_shapes();
   p.resize(n);
   p.n_local = n;
   std::vector<std::int64_t> gid;
@@ -927,6 +1106,27 @@ RunState read_checkpoint(MPI_Comm comm, const std::string& path, Simulation& sim
   for (const auto& [name, vec] : vectors) {
     read_rows(g.get(), name, H5T_NATIVE_DOUBLE, lo, n, buf);
     for (hsize_t k = 0; k < n; ++k) (*vec)[k] = Vec3(buf[3 * k], buf[3 * k + 1], buf[3 * k + 2]);
+  }
+  if (shaped) {
+    std::vector<int> shape;
+    read_rows(g.get(), "shape", H5T_NATIVE_INT, lo, n, shape);
+    for (hsize_t k = 0; k < n; ++k) {
+      if (shape[k] >= static_cast<int>(sim.shapes.shapes.size()))
+        throw OutputError(path + ": particle " + std::to_string(p.gid[k]) + " has shape " +
+                          std::to_string(shape[k]) + ", the scene has " +
+                          std::to_string(sim.shapes.shapes.size()) + " shapes");
+      p.shape[k] = shape[k];
+    }
+    read_rows(g.get(), "q", H5T_NATIVE_DOUBLE, lo, n, buf);
+    for (hsize_t k = 0; k < n; ++k)  // as written: no renormalisation
+      p.q[k] = Quat(buf[4 * k], buf[4 * k + 1], buf[4 * k + 2], buf[4 * k + 3]);
+    const std::pair<const char*, std::vector<Vec3>*> body[] = {
+        {"angmom", &p.angmom}, {"inv_inertia_body", &p.inv_inertia_body}};
+    for (const auto& [name, vec] : body) {
+      read_rows(g.get(), name, H5T_NATIVE_DOUBLE, lo, n, buf);
+      for (hsize_t k = 0; k < n; ++k)
+        (*vec)[k] = Vec3(buf[3 * k], buf[3 * k + 1], buf[3 * k + 2]);
+    }
   }
 
   // Contact history: every rank reads all of it (the first rebuild keeps

@@ -48,6 +48,9 @@ struct RunInfo {
   double dt = 0;
   std::vector<std::string> wall_names;    // column order of the wall series
   std::vector<std::string> region_names;  // "wall/region", order of region_force
+  // Non-spherical shapes of the scene (empty for spheres): written once per
+  // results.h5 and into every checkpoint (/shapes), and compared on restart.
+  ShapeTable shapes;
 };
 
 // Byte and time counters for the cost report.
@@ -106,6 +109,7 @@ struct CheckpointHeader {
   long long inserted = 0;   // inserted by the scene that wrote it
   int ranks = 0;
   std::vector<Material> materials;
+  ShapeTable shapes;  // /shapes of the checkpoint (empty: a sphere checkpoint)
 };
 
 // Writes `path` atomically: to `path.tmp`, closed, fsync'ed, then renamed.
@@ -116,7 +120,8 @@ void write_checkpoint(MPI_Comm comm, const std::string& path, const Simulation& 
 // Reads the attributes only (every rank).
 CheckpointHeader read_checkpoint_header(MPI_Comm comm, const std::string& path);
 // Why `h` cannot continue the run described by `info` ("" if it can): lists
-// every difference (layout, scene, inserted particle count, materials).
+// every difference (layout, scene, inserted particle count, materials,
+// shapes).
 std::string checkpoint_incompatibility(const CheckpointHeader& h, const RunInfo& info);
 // Loads particles (each rank reads one block; setup() migrates them to
 // their owners), contact history, wall poses, time and step into `sim`

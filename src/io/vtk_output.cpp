@@ -91,6 +91,61 @@ void write_text_atomically(const std::string& path, const std::string& text) {
   if (ec) throw OutputError("cannot rename " + tmp + " to " + path + ": " + ec.message());
 }
 
+// A point set (one VTK_VERTEX per point) written as one .vtu piece: "" or
+// the error text.
+std::string write_points_piece(const std::string& path, vtkPoints* points, vtkPointData* arrays) {
+  const vtkIdType n = points->GetNumberOfPoints();
+  vtkNew<vtkUnstructuredGrid> grid;
+  grid->SetPoints(points);
+  vtkNew<vtkIdTypeArray> offsets, conn;
+  offsets->SetNumberOfValues(n + 1);
+  conn->SetNumberOfValues(n);
+  for (vtkIdType i = 0; i <= n; ++i) offsets->SetValue(i, i);
+  for (vtkIdType i = 0; i < n; ++i) conn->SetValue(i, i);
+  vtkNew<vtkCellArray> cells;
+  cells->SetData(offsets, conn);
+  grid->SetCells(VTK_VERTEX, cells);
+  grid->GetPointData()->ShallowCopy(arrays);
+  vtkNew<vtkXMLUnstructuredGridWriter> w;
+  w->SetFileName(path.c_str());
+  w->SetInputData(grid);
+  w->SetDataModeToAppended();
+  w->EncodeAppendedDataOff();
+  w->SetHeaderTypeToUInt64();
+  if (w->Write() != 1) return "cannot write " + path + ": " + vtk_error_text(w->GetErrorCode());
+  return "";
+}
+
+// The .pvtu text joining the ranks' pieces `<stem>_<tag>_<rank>.vtu`.
+std::string pvtu_text(const std::vector<ArraySpec>& arrays, const std::string& attributes,
+                      const std::string& stem, const std::string& tag, int ranks) {
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\"?>\n"
+    << "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+       "header_type=\"UInt64\">\n"
+    << "  <PUnstructuredGrid GhostLevel=\"0\">\n    <PPointData" << attributes << ">\n";
+  for (const ArraySpec& s : arrays)
+    x << "      <PDataArray type=\"" << s.vtk_type << "\" Name=\"" << s.name
+      << "\" NumberOfComponents=\"" << s.components << "\"/>\n";
+  x << "    </PPointData>\n    <PPoints>\n"
+    << "      <PDataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\"/>\n"
+    << "    </PPoints>\n";
+  for (int r = 0; r < ranks; ++r)
+    x << "    <Piece Source=\"" << stem << "_" << tag << "_" << r << ".vtu\"/>\n";
+  x << "  </PUnstructuredGrid>\n</VTKFile>\n";
+  return x.str();
+}
+
+// Shaped particles: the arrays ParaView needs to draw each body as its
+// ellipsoid (docs/output.md). Written for every shaped scene, whatever
+// output.vtk.fields says; a sphere scene never gets them.
+const std::vector<ArraySpec> kShapeArrays{{"shape", "Int32", 1},
+                                          {"orientation", "Float64", 4},
+                                          {"semi_axes", "Float64", 3},
+                                          {"shape_tensor", "Float64", 9}};
+const std::vector<ArraySpec> kSubSphereArrays{
+    {"id", "Int64", 1}, {"sphere", "Int32", 1}, {"radius", "Float64", 1}};
+
 }  // namespace
 
 VtkSeries::VtkSeries(MPI_Comm comm, std::string out_dir, std::vector<std::string> fields,
@@ -113,6 +168,9 @@ void VtkSeries::write(const Simulation& sim) {
   const std::size_t n = p.n_local;
   const std::string tag = step_tag(sim.step_count());
   const std::string piece_name = "particles_" + tag + "_" + std::to_string(rank_) + ".vtu";
+  // Shaped scenes (the shape table is the same on every rank, so all agree).
+  const bool shaped = !sim.shapes.empty();
+  sub_spheres_ = sim.shapes.has_multisphere();
 
   // 1. This rank's piece: owned particles as vertices with point arrays.
   std::string error;
@@ -164,6 +222,49 @@ void VtkSeries::write(const Simulation& sim) {
         pd->AddArray(vec_array("force", p.f, n));
       }
     }
+    if (shaped) {
+      // Per body: shape index, orientation q (w, x, y, z: body -> world),
+      // semi-axes (a, b, c) along body x, y, z, and the symmetric tensor
+      // S = R diag(a, b, c) R^T, whose eigenvectors are the body axes in the
+      // world and eigenvalues the semi-axes: the Tensor Glyph filter scales
+      // a sphere source by it (with or without eigenvalue extraction, since
+      // S maps the unit sphere onto the ellipsoid). A sphere of a mixed
+      // scene is (r, r, r), q = identity.
+      vtkNew<vtkIntArray> sh;
+      sh->SetName("shape");
+      sh->SetNumberOfValues(static_cast<vtkIdType>(n));
+      vtkNew<vtkDoubleArray> qa, axes, tensor;
+      qa->SetName("orientation");
+      qa->SetNumberOfComponents(4);
+      qa->SetNumberOfTuples(static_cast<vtkIdType>(n));
+      axes->SetName("semi_axes");
+      axes->SetNumberOfComponents(3);
+      axes->SetNumberOfTuples(static_cast<vtkIdType>(n));
+      tensor->SetName("shape_tensor");
+      tensor->SetNumberOfComponents(9);
+      tensor->SetNumberOfTuples(static_cast<vtkIdType>(n));
+      for (std::size_t i = 0; i < n; ++i) {
+        const vtkIdType t = static_cast<vtkIdType>(i);
+        const int s = p.shape[i];
+        const Vec3 abc = s >= 0 ? sim.shapes.shapes[s].axes : Vec3::Constant(p.radius[i]);
+        const Quat q = s >= 0 ? p.q[i] : Quat::Identity();
+        const Mat3 R = q.toRotationMatrix();
+        const Mat3 S = R * abc.asDiagonal() * R.transpose();
+        sh->SetValue(t, s);
+        const double qv[4] = {q.w(), q.x(), q.y(), q.z()};
+        qa->SetTypedTuple(t, qv);
+        axes->SetTypedTuple(t, abc.data());
+        double sv[9];
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) sv[3 * r + c] = 0.5 * (S(r, c) + S(c, r));  // exactly symmetric
+        tensor->SetTypedTuple(t, sv);
+      }
+      pd->AddArray(sh);
+      pd->AddArray(qa);
+      pd->AddArray(axes);
+      pd->AddArray(tensor);
+      pd->SetActiveTensors("shape_tensor");  // the Tensor Glyph filter's default input
+    }
     vtkNew<vtkXMLUnstructuredGridWriter> w;
     w->SetFileName((out_dir_ + "/vtk/" + piece_name).c_str());
     w->SetInputData(grid);
@@ -174,35 +275,67 @@ void VtkSeries::write(const Simulation& sim) {
       error = "cannot write " + out_dir_ + "/vtk/" + piece_name + ": " +
               vtk_error_text(w->GetErrorCode());
     else
-      cost_.bytes += static_cast<double>(n) * (3 + fields_.size() * 2) * sizeof(double);
+      cost_.bytes += static_cast<double>(n) * (3 + fields_.size() * 2 + (shaped ? 17 : 0)) *
+                     sizeof(double);
+  }
+  // 1b. Multi-sphere scenes: this rank's sub-spheres as a second point set
+  // (the contact geometry the engine sees), body id and sphere index.
+  if (error.empty() && sub_spheres_) {
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    vtkNew<vtkIdTypeArray> body;
+    body->SetName("id");
+    vtkNew<vtkIntArray> which;
+    which->SetName("sphere");
+    vtkNew<vtkDoubleArray> radius;
+    radius->SetName("radius");
+    for (std::size_t i = 0; i < n; ++i) {
+      auto add = [&](const Vec3& x, int k, double r) {
+        points->InsertNextPoint(x.data());
+        body->InsertNextValue(p.gid[i]);
+        which->InsertNextValue(k);
+        radius->InsertNextValue(r);
+      };
+      if (p.shape[i] < 0) {
+        add(p.x[i], 0, p.radius[i]);
+        continue;
+      }
+      const Mat3 R = p.q[i].toRotationMatrix();
+      const auto& spheres = sim.shapes.shapes[p.shape[i]].spheres;
+      for (std::size_t k = 0; k < spheres.size(); ++k)
+        add(p.x[i] + R * spheres[k].offset, static_cast<int>(k), spheres[k].radius);
+    }
+    vtkNew<vtkPointData> pd;
+    pd->AddArray(body);
+    pd->AddArray(which);
+    pd->AddArray(radius);
+    pd->SetActiveScalars("radius");
+    const std::string name = "spheres_" + tag + "_" + std::to_string(rank_) + ".vtu";
+    error = write_points_piece(out_dir_ + "/vtk/" + name, points, pd);
+    cost_.bytes += static_cast<double>(points->GetNumberOfPoints()) * 6 * sizeof(double);
   }
   throw_if_any_failed(comm_, error);
 
   // 2. Rank 0: the .pvtu joining the pieces, the walls, the .pvd.
   if (rank_ == 0) {
     try {
-      std::ostringstream x;
-      x << "<?xml version=\"1.0\"?>\n"
-        << "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-           "header_type=\"UInt64\">\n"
-        << "  <PUnstructuredGrid GhostLevel=\"0\">\n    <PPointData";
+      std::string attrs;
       if (std::find(fields_.begin(), fields_.end(), "radius") != fields_.end())
-        x << " Scalars=\"radius\"";
+        attrs += " Scalars=\"radius\"";
       if (std::find(fields_.begin(), fields_.end(), "velocity") != fields_.end())
-        x << " Vectors=\"velocity\"";
-      x << ">\n";
-      for (const std::string& f : fields_) {
-        const ArraySpec s = spec_of(f);
-        x << "      <PDataArray type=\"" << s.vtk_type << "\" Name=\"" << s.name
-          << "\" NumberOfComponents=\"" << s.components << "\"/>\n";
+        attrs += " Vectors=\"velocity\"";
+      std::vector<ArraySpec> arrays;
+      for (const std::string& f : fields_) arrays.push_back(spec_of(f));
+      if (shaped) {
+        attrs += " Tensors=\"shape_tensor\"";
+        arrays.insert(arrays.end(), kShapeArrays.begin(), kShapeArrays.end());
       }
-      x << "    </PPointData>\n    <PPoints>\n"
-        << "      <PDataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\"/>\n"
-        << "    </PPoints>\n";
-      for (int r = 0; r < size_; ++r)
-        x << "    <Piece Source=\"particles_" << tag << "_" << r << ".vtu\"/>\n";
-      x << "  </PUnstructuredGrid>\n</VTKFile>\n";
-      write_text_atomically(out_dir_ + "/vtk/particles_" + tag + ".pvtu", x.str());
+      write_text_atomically(out_dir_ + "/vtk/particles_" + tag + ".pvtu",
+                            pvtu_text(arrays, attrs, "particles", tag, size_));
+      if (sub_spheres_)
+        write_text_atomically(
+            out_dir_ + "/vtk/spheres_" + tag + ".pvtu",
+            pvtu_text(kSubSphereArrays, " Scalars=\"radius\"", "spheres", tag, size_));
 
       // Walls at their pose: facets in the world frame; an infinite plane
       // is drawn as a square patch as large as the domain.
@@ -277,6 +410,9 @@ void VtkSeries::write_pvd() const {
       << "\" part=\"0\" name=\"particles\" file=\"vtk/particles_" << tag << ".pvtu\"/>\n"
       << "    <DataSet timestep=\"" << time << "\" part=\"1\" name=\"walls\" file=\"vtk/walls_"
       << tag << ".vtp\"/>\n";
+    if (sub_spheres_)
+      x << "    <DataSet timestep=\"" << time
+        << "\" part=\"2\" name=\"sub_spheres\" file=\"vtk/spheres_" << tag << ".pvtu\"/>\n";
   }
   x << "  </Collection>\n</VTKFile>\n";
   write_text_atomically(pvd_path(), x.str());

@@ -4,7 +4,8 @@
 // .pvtu that joins the pieces, the walls at their pose as a .vtp, and
 // rewrites series.pvd (atomically) listing every snapshot so far. ParaView
 // opens series.pvd in one step: block 0 the particles, block 1 the walls,
-// with the simulated time as its time axis. Layout: docs/output.md.
+// with the simulated time as its time axis; a multi-sphere scene adds block
+// 2, the sub-spheres. Layout: docs/output.md.
 //
 // VTK headers stay in the .cpp (the library is linked PRIVATE into seeddem_io).
 #include <mpi.h>
@@ -42,6 +43,7 @@ class VtkSeries {
   std::vector<std::string> fields_;
   DomainBox domain_;
   std::vector<std::pair<long long, double>> entries_;
+  bool sub_spheres_ = false;  // multi-sphere scene: part 2 holds the sub-spheres
   OutputCost cost_;
   void write_pvd() const;
 };

@@ -8,8 +8,11 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numeric>
 
+#include "core/clump_fill.hpp"
+#include "core/rigid_body.hpp"
 #include "io/hdf5_output.hpp"
 
 namespace seeddem {
@@ -274,6 +277,162 @@ TEST(Hdf5Output, RestartResolvesNewestCompleteCheckpointOrTheStepAsked) {
   // results.h5 may be missing when its folder has checkpoints; not otherwise.
   EXPECT_EQ(resolve_restart((dir / "gone.h5").string()), c + "/checkpoint_0000000200.h5");
   EXPECT_THROW(resolve_restart((dir / "checkpoints" / "nothing.h5").string()), OutputError);
+  fs::remove_all(dir);
+}
+
+// Shaped particles: orientation, angular momentum and shape index in every
+// snapshot (rows in gid order like the rest), the shape table once in
+// /shapes; the checkpoint round-trips the body state exactly. A sphere
+// scene's file has none of it.
+TEST(Hdf5Output, ShapedSnapshotAndCheckpointCarryTheBodyState) {
+  const fs::path dir = fresh_dir("shapes");
+  MaterialTable mats;
+  mats.add_material({"seed", 1080, 5e6, 0.25});
+  mats.set_interaction(0, 0, {0.5, 0.5, 0.0});
+  SimulationConfig cfg;
+  cfg.dt = 1e-5;
+  cfg.domain.lo = Vec3(-0.05, -0.05, -0.05);
+  cfg.domain.hi = Vec3(0.05, 0.05, 0.05);
+  auto make = [&] {
+    auto sim = std::make_unique<Simulation>(MPI_COMM_WORLD, cfg, mats);
+    const Vec3 axes(2.85e-3, 1.55e-3, 1.35e-3);
+    const ClumpTemplate t = fill_ellipsoid(axes, 5);
+    Shape shape;
+    shape.name = "rice";
+    shape.axes = axes;
+    shape.spheres = t.spheres;
+    shape.bounding_radius = t.bounding_radius;
+    shape.volume = ellipsoid_volume(axes);
+    sim->shapes.shapes.push_back(shape);
+    return sim;
+  };
+  auto sim = make();
+  const Shape& shape = sim->shapes.shapes[0];
+  const double m = 1080 * shape.volume;
+  for (int id : {4, 1, 3, 0, 2}) {  // shuffled gids
+    const Quat q(Eigen::AngleAxisd(0.3 * id + 0.2, Vec3(1, id, 2).normalized()));
+    const std::size_t i = sim->particles.add_body(
+        id, 0, 0, shape.bounding_radius, m, ellipsoid_principal_inertia(m, shape.axes),
+        Vec3(0.008 * id - 0.02, 0, 0), q);
+    sim->particles.angmom[i] = Vec3(1e-9 * id, 2e-9, -3e-9 * id);
+  }
+  RunInfo info = small_info(*sim);
+  info.materials = {mats.material(0)};
+  info.particles = 5;
+  info.shapes = sim->shapes;
+  sim->setup();
+  sim->run(30);  // free flight under gravity, tumbling
+  ResultsFile results(MPI_COMM_WORLD, (dir / "results.h5").string(), info, 1);
+  results.write_snapshot(*sim);
+
+  std::map<std::int64_t, std::size_t> slot;
+  for (std::size_t i = 0; i < sim->particles.n_local; ++i) slot[sim->particles.gid[i]] = i;
+  const hid_t f = H5Fopen((dir / "results.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t g = H5Gopen2(f, "/snapshots/step_0000000030", H5P_DEFAULT);
+  ASSERT_GE(g, 0);
+  const auto id = read_all<long long>(g, "id", H5T_NATIVE_LLONG);
+  hsize_t dims[2];
+  const auto q = read_all<double>(g, "orientation", H5T_NATIVE_DOUBLE, dims);
+  EXPECT_EQ(dims[0], 5u);
+  EXPECT_EQ(dims[1], 4u);
+  const auto L = read_all<double>(g, "angular_momentum", H5T_NATIVE_DOUBLE, dims);
+  EXPECT_EQ(dims[1], 3u);
+  const auto sh = read_all<int>(g, "shape", H5T_NATIVE_INT);
+  ASSERT_EQ(id.size(), 5u);
+  for (std::size_t k = 0; k < 5; ++k) {
+    const std::size_t i = slot.at(id[k]);
+    const Quat& qi = sim->particles.q[i];
+    EXPECT_EQ(q[4 * k], qi.w());
+    EXPECT_EQ(q[4 * k + 1], qi.x());
+    EXPECT_EQ(q[4 * k + 2], qi.y());
+    EXPECT_EQ(q[4 * k + 3], qi.z());
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(L[3 * k + c], sim->particles.angmom[i][c]);
+    EXPECT_EQ(sh[k], 0);
+  }
+  H5Gclose(g);
+  const hid_t s = H5Gopen2(f, "/shapes", H5P_DEFAULT);
+  ASSERT_GE(s, 0);
+  EXPECT_EQ(attr_string(s, "names"), "rice\n");
+  EXPECT_EQ(attr_string(s, "kinds"), "multisphere\n");
+  EXPECT_EQ(read_all<long long>(s, "sphere_start", H5T_NATIVE_LLONG),
+            (std::vector<long long>{0, 5}));
+  const auto axes = read_all<double>(s, "semi_axes", H5T_NATIVE_DOUBLE, dims);
+  EXPECT_EQ(dims[0], 1u);
+  EXPECT_EQ(axes, (std::vector<double>{2.85e-3, 1.55e-3, 1.35e-3}));
+  const auto offs = read_all<double>(s, "sphere_offset", H5T_NATIVE_DOUBLE, dims);
+  EXPECT_EQ(dims[0], 5u);
+  const auto rad = read_all<double>(s, "sphere_radius", H5T_NATIVE_DOUBLE);
+  for (std::size_t k = 0; k < 5; ++k) {
+    EXPECT_EQ(rad[k], shape.spheres[k].radius);
+    EXPECT_EQ(offs[3 * k], shape.spheres[k].offset[0]);
+  }
+  EXPECT_EQ(read_all<double>(s, "bounding_radius", H5T_NATIVE_DOUBLE)[0], shape.bounding_radius);
+  H5Gclose(s);
+  H5Fclose(f);
+
+  // Checkpoint: every body field back bit for bit.
+  const std::string path = (dir / "checkpoint_0000000030.h5").string();
+  write_checkpoint(MPI_COMM_WORLD, path, *sim, info, RunState{});
+  const CheckpointHeader h = read_checkpoint_header(MPI_COMM_WORLD, path);
+  EXPECT_EQ(checkpoint_incompatibility(h, info), "");
+  auto b = make();
+  read_checkpoint(MPI_COMM_WORLD, path, *b);
+  const Particles &pa = sim->particles, &pb = b->particles;
+  ASSERT_TRUE(pb.shaped);
+  ASSERT_EQ(pb.n_local, pa.n_local);
+  for (std::size_t k = 0; k < pa.n_local; ++k) {
+    EXPECT_EQ(pb.gid[k], pa.gid[k]);
+    EXPECT_EQ(pb.shape[k], pa.shape[k]);
+    EXPECT_EQ(pb.q[k].coeffs(), pa.q[k].coeffs());
+    EXPECT_EQ(pb.angmom[k], pa.angmom[k]);
+    EXPECT_EQ(pb.inv_inertia_body[k], pa.inv_inertia_body[k]);
+    EXPECT_EQ(pb.torque[k], pa.torque[k]);
+  }
+  // One more step each: the same numbers.
+  b->setup();
+  sim->step();
+  b->step();
+  for (std::size_t k = 0; k < pa.n_local; ++k) {
+    EXPECT_EQ(pb.x[k], pa.x[k]);
+    EXPECT_EQ(pb.q[k].coeffs(), pa.q[k].coeffs());
+    EXPECT_EQ(pb.omega[k], pa.omega[k]);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Hdf5Output, SphereSceneWritesNoShapeData) {
+  const fs::path dir = fresh_dir("spheres_only");
+  auto sim = small_sim();
+  const RunInfo info = small_info(*sim);
+  sim->setup();
+  ResultsFile results(MPI_COMM_WORLD, (dir / "results.h5").string(), info, 1);
+  results.write_snapshot(*sim);
+  write_checkpoint(MPI_COMM_WORLD, (dir / "ck.h5").string(), *sim, info, RunState{});
+  auto names = [](hid_t loc) {
+    std::vector<std::string> out;
+    H5Literate(
+        loc, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+        [](hid_t, const char* n, const H5L_info_t*, void* d) -> herr_t {
+          static_cast<std::vector<std::string>*>(d)->push_back(n);
+          return 0;
+        },
+        &out);
+    return out;
+  };
+  const hid_t f = H5Fopen((dir / "results.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_EQ(names(f), (std::vector<std::string>{"snapshots", "timeseries"}));
+  const hid_t g = H5Gopen2(f, "/snapshots/step_0000000000", H5P_DEFAULT);
+  EXPECT_EQ(names(g), (std::vector<std::string>{"angular_velocity", "force", "id", "material",
+                                                "position", "radius", "rank", "velocity"}));
+  H5Gclose(g);
+  H5Fclose(f);
+  const hid_t c = H5Fopen((dir / "ck.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_EQ(H5Lexists(c, "shapes", H5P_DEFAULT), 0);
+  const hid_t p = H5Gopen2(c, "particles", H5P_DEFAULT);
+  EXPECT_EQ(names(p).size(), 11u);  // gid material radius mass inv_mass inv_inertia x v omega f torque
+  H5Gclose(p);
+  H5Fclose(c);
   fs::remove_all(dir);
 }
 

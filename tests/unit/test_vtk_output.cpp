@@ -17,6 +17,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/clump_fill.hpp"
+#include "core/rigid_body.hpp"
 #include "io/vtk_output.hpp"
 
 namespace seeddem {
@@ -98,6 +100,123 @@ TEST(VtkOutput, SeriesOpensWithVtkReadersAtEveryStep) {
   // A restart at step 0 drops the later entry from the series.
   vtk.restore(vtk.entries(), 0);
   EXPECT_EQ(vtk.entries().size(), 2u);
+  fs::remove_all(dir);
+}
+
+// Shaped particles: the arrays that let ParaView's Tensor Glyph draw each
+// body as its ellipsoid, and the sub-spheres as block 2 of the series; the
+// sphere scene above gets none of them (checked here too).
+TEST(VtkOutput, ShapedParticlesCarryOrientationSemiAxesAndShapeTensor) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("seeddem_vtk_shapes_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  MaterialTable mats;
+  mats.add_material({"seed", 1080, 5e6, 0.25});
+  mats.set_interaction(0, 0, {0.5, 0.5, 0.0});
+  SimulationConfig cfg;
+  cfg.dt = 1e-5;
+  cfg.gravity = Vec3::Zero();
+  cfg.domain.lo = Vec3(-0.1, -0.1, -0.1);
+  cfg.domain.hi = Vec3(0.1, 0.1, 0.1);
+  Simulation sim(MPI_COMM_WORLD, cfg, mats);
+  const Vec3 axes(2.85e-3, 1.55e-3, 1.35e-3);
+  const ClumpTemplate t = fill_ellipsoid(axes, 5);
+  Shape shape;
+  shape.axes = axes;
+  shape.spheres = t.spheres;
+  shape.bounding_radius = t.bounding_radius;
+  shape.volume = ellipsoid_volume(axes);
+  sim.shapes.shapes.push_back(shape);
+  const double m = 1080 * shape.volume;
+  std::vector<Quat> qs;
+  for (int i = 0; i < 6; ++i) {
+    const Quat q(Eigen::AngleAxisd(0.4 * i + 0.1, Vec3(1, 2, 3 - i).normalized()));
+    qs.push_back(q);
+    sim.particles.add_body(i, 0, 0, shape.bounding_radius, m,
+                           ellipsoid_principal_inertia(m, axes), Vec3(0.01 * i - 0.03, 0, 0), q);
+  }
+  sim.setup();
+  VtkSeries vtk(MPI_COMM_WORLD, dir.string(), {"id", "radius"}, sim.config().domain);
+  vtk.write(sim);
+
+  vtkNew<vtkXMLPUnstructuredGridReader> reader;
+  reader->SetFileName((dir / "vtk/particles_0000000000.pvtu").c_str());
+  reader->Update();
+  vtkUnstructuredGrid* grid = reader->GetOutput();
+  ASSERT_EQ(grid->GetNumberOfPoints(), 6);
+  vtkPointData* pd = grid->GetPointData();
+  ASSERT_NE(pd->GetArray("orientation"), nullptr);
+  ASSERT_NE(pd->GetArray("semi_axes"), nullptr);
+  ASSERT_NE(pd->GetArray("shape_tensor"), nullptr);
+  ASSERT_NE(pd->GetArray("shape"), nullptr);
+  EXPECT_EQ(pd->GetArray("orientation")->GetNumberOfComponents(), 4);
+  EXPECT_EQ(pd->GetArray("shape_tensor")->GetNumberOfComponents(), 9);
+  ASSERT_NE(pd->GetTensors(), nullptr);  // active: Tensor Glyph's default
+  EXPECT_STREQ(pd->GetTensors()->GetName(), "shape_tensor");
+  for (vtkIdType k = 0; k < 6; ++k) {
+    const int id = static_cast<int>(pd->GetArray("id")->GetTuple1(k));
+    const double* qv = pd->GetArray("orientation")->GetTuple4(k);
+    const Quat& q = qs[id];
+    EXPECT_NEAR(std::abs(qv[0] * q.w() + qv[1] * q.x() + qv[2] * q.y() + qv[3] * q.z()), 1.0,
+                1e-14);  // w, x, y, z order
+    for (int c = 0; c < 3; ++c)
+      EXPECT_DOUBLE_EQ(pd->GetArray("semi_axes")->GetComponent(k, c), axes[c]);
+    // S is symmetric with the body axes (columns of R) as eigenvectors and
+    // the semi-axes as eigenvalues: S R e_c = axes[c] R e_c.
+    Mat3 S;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) S(r, c) = pd->GetArray("shape_tensor")->GetComponent(k, 3 * r + c);
+    EXPECT_EQ(S, S.transpose());
+    const Mat3 R = q.toRotationMatrix();
+    for (int c = 0; c < 3; ++c)
+      EXPECT_LT((S * R.col(c) - axes[c] * R.col(c)).norm(), 1e-15) << "axis " << c;
+  }
+
+  // The sub-spheres: 5 per body, at x + R offset, with the body's id.
+  vtkNew<vtkXMLPUnstructuredGridReader> spheres;
+  spheres->SetFileName((dir / "vtk/spheres_0000000000.pvtu").c_str());
+  spheres->Update();
+  vtkUnstructuredGrid* sg = spheres->GetOutput();
+  ASSERT_EQ(sg->GetNumberOfPoints(), 30);
+  vtkPointData* spd = sg->GetPointData();
+  for (vtkIdType k = 0; k < 30; ++k) {
+    const int id = static_cast<int>(spd->GetArray("id")->GetTuple1(k));
+    const int j = static_cast<int>(spd->GetArray("sphere")->GetTuple1(k));
+    EXPECT_DOUBLE_EQ(spd->GetArray("radius")->GetTuple1(k), t.spheres[j].radius);
+    double x[3];
+    sg->GetPoint(k, x);
+    const Vec3 want = Vec3(0.01 * id - 0.03, 0, 0) + qs[id].toRotationMatrix() * t.spheres[j].offset;
+    EXPECT_LT((Vec3(x[0], x[1], x[2]) - want).norm(), 1e-15);
+  }
+  std::ifstream pvd(dir / "series.pvd");
+  std::stringstream text;
+  text << pvd.rdbuf();
+  EXPECT_NE(text.str().find("part=\"2\" name=\"sub_spheres\" file=\"vtk/spheres_0000000000.pvtu\""),
+            std::string::npos)
+      << text.str();
+  fs::remove_all(dir);
+}
+
+TEST(VtkOutput, SphereSceneHasNoShapeArraysNorSubSpheres) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("seeddem_vtk_spheres_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  auto sim = lattice(5);
+  sim->setup();
+  VtkSeries vtk(MPI_COMM_WORLD, dir.string(), {"id", "radius"}, sim->config().domain);
+  vtk.write(*sim);
+  vtkNew<vtkXMLPUnstructuredGridReader> reader;
+  reader->SetFileName((dir / "vtk/particles_0000000000.pvtu").c_str());
+  reader->Update();
+  vtkPointData* pd = reader->GetOutput()->GetPointData();
+  EXPECT_EQ(pd->GetNumberOfArrays(), 2);
+  for (const char* name : {"orientation", "semi_axes", "shape_tensor", "shape"})
+    EXPECT_EQ(pd->GetArray(name), nullptr) << name;
+  EXPECT_FALSE(fs::exists(dir / "vtk/spheres_0000000000.pvtu"));
+  std::ifstream pvd(dir / "series.pvd");
+  std::stringstream text;
+  text << pvd.rdbuf();
+  EXPECT_EQ(text.str().find("sub_spheres"), std::string::npos);
   fs::remove_all(dir);
 }
 
