@@ -5,7 +5,9 @@ PKGS=(build-essential cmake git pkg-config ca-certificates
       libopenmpi-dev openmpi-bin petsc-dev libhdf5-openmpi-dev libeigen3-dev
       libvtk9-dev libgtest-dev libyaml-cpp-dev libcli11-dev libboost-math-dev
       nlohmann-json3-dev python3 python3-numpy python3-h5py python3-matplotlib
-      paraview)
+      paraview xvfb xauth)
+# xvfb, xauth: pvbatch renders through an X display; tests/e2e/paraview.sh
+# runs it under xvfb-run on a headless machine.
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

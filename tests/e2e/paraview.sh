@@ -2,6 +2,12 @@
 # End-to-end: ParaView itself (pvbatch) opens the VTK series of a 2-rank
 # run in one step (series.pvd) and finds, at the last time step, every
 # particle with the radius, velocity, id and rank arrays, and the walls.
+# Then the rice scene (inputs/rice_box_multisphere.yaml, 500 clumps):
+# pvbatch applies Tensor Glyph (sphere source, scale factor 2) to the
+# particles block of its series, checks that every glyph is its body's
+# ellipsoid (semi-axes along the body axes from `orientation`), and
+# renders a PNG (under xvfb-run when there is no X display; the render
+# check is skipped without either) that must not be blank.
 #
 # python3-paraview conflicts with python3-vtk9 at the package level, so its
 # files are unpacked (apt-get download + dpkg -x) into the build tree and
@@ -12,6 +18,7 @@
 set -u
 source "$(dirname "$0")/lib.bash"
 e2e_init "$@"
+PY=/usr/bin/python3
 
 if ! command -v pvbatch >/dev/null; then
   echo "skip  no pvbatch (Debian package paraview; scripts/install-deps.sh installs it)"
@@ -95,5 +102,115 @@ if PYTHONPATH=$SITE timeout 300 pvbatch "$WORK/check.py" "$WORK/run/series.pvd" 
   else e2e_fail "pvbatch" "${problems[@]}" "$line"; fi
 else
   e2e_fail "pvbatch runs" "$(tail -20 "$WORK/pv.out")"
+fi
+# --- shaped particles: ellipsoids through Tensor Glyph -------------------------
+RICE=$SRC/inputs/rice_box_multisphere.yaml
+if ! timeout 300 mpirun -np 2 "$SEEDDEM" run "$RICE" --quiet --out "$WORK/rice" \
+  --set simulation.duration=0.02 --set "output.vtk={interval: 0.01}" \
+  --set "output.checkpoint={interval: 0}" >"$WORK/rice.out" 2>&1; then
+  e2e_fail "2-rank rice run" "$(tail -20 "$WORK/rice.out")"
+  e2e_finish
+  exit 1
+fi
+RENDER=()
+if [ -n "${DISPLAY:-}" ]; then RENDER=(env)
+elif command -v xvfb-run >/dev/null; then RENDER=(xvfb-run -a -s "-screen 0 1024x768x24")
+else echo "skip  rendering the ellipsoids: no X display and no xvfb-run (Debian package xvfb)"; fi
+PNG=$WORK/rice.png
+[ ${#RENDER[@]} -eq 0 ] && PNG=""
+
+cat >"$WORK/ellipsoids.py" <<'EOF2'
+import sys
+import numpy as np
+from paraview.simple import (OpenDataFile, UpdatePipeline, ExtractBlock, TensorGlyph, Show,
+                             GetActiveViewOrCreate, ResetCamera, SaveScreenshot, ColorBy)
+from paraview import servermanager as sm
+from vtkmodules.util.numpy_support import vtk_to_numpy
+
+series = OpenDataFile(sys.argv[1])
+png = sys.argv[2] if len(sys.argv) > 2 else ""
+last = list(series.TimestepValues)[-1]
+UpdatePipeline(time=last, proxy=series)
+# Block "particles" (part 0) of the series; "sub_spheres" is part 2.
+particles = ExtractBlock(Input=series, Selectors=["/Root/particles"])
+glyphs = TensorGlyph(Input=particles, GlyphType="Sphere")
+glyphs.Tensors = ["POINTS", "shape_tensor"]
+glyphs.ScaleFactor = 2.0          # the sphere source has radius 0.5
+glyphs.GlyphType.ThetaResolution = 24
+glyphs.GlyphType.PhiResolution = 24
+glyphs.UpdatePipeline(last)
+
+def leaves(b):
+    if b is None:
+        return []
+    if b.IsA("vtkMultiBlockDataSet"):
+        return sum((leaves(b.GetBlock(i)) for i in range(b.GetNumberOfBlocks())), [])
+    if b.IsA("vtkMultiPieceDataSet"):
+        return sum((leaves(b.GetPiece(i)) for i in range(b.GetNumberOfPieces())), [])
+    return [b]
+src = [d for d in leaves(sm.Fetch(particles)) if d.GetNumberOfPoints() > 0]
+out = [d for d in leaves(sm.Fetch(glyphs)) if d.GetNumberOfPoints() > 0]
+centres = np.vstack([vtk_to_numpy(d.GetPoints().GetData()) for d in src])
+q = np.vstack([vtk_to_numpy(d.GetPointData().GetArray("orientation")) for d in src])
+axes = np.vstack([vtk_to_numpy(d.GetPointData().GetArray("semi_axes")) for d in src])
+pts = np.vstack([vtk_to_numpy(d.GetPoints().GetData()) for d in out])
+n = len(centres)
+per = len(pts) // n
+assert per * n == len(pts), (len(pts), n)
+def rot(w, x, y, z):
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+# Glyphs come out in input point order within each piece (pieces in order):
+# body k's glyph points are rows [k per, (k + 1) per).
+worst = 0.0
+for k in range(n):
+    g = pts[k * per:(k + 1) * per] - centres[k]
+    body = g @ rot(*q[k])                     # glyph points in the body frame
+    ext = np.abs(body).max(axis=0)            # half-extents along the body axes
+    worst = max(worst, np.abs(ext / axes[k] - 1).max())
+    # every glyph point on the ellipsoid (x/a)^2 + (y/b)^2 + (z/c)^2 = 1
+    worst = max(worst, np.abs(np.sum((body / axes[k]) ** 2, axis=1) - 1).max())
+print("ellipsoids", n, "points per glyph", per, "worst relative deviation %.2e" % worst)
+if png:
+    view = GetActiveViewOrCreate("RenderView")
+    view.ViewSize = [800, 600]
+    view.Background = [1, 1, 1]
+    try:
+        view.UseColorPaletteForBackground = 0
+    except AttributeError:
+        pass
+    d = Show(glyphs, view)
+    ColorBy(d, ("POINTS", "velocity", "Magnitude"))
+    view.CameraPosition = [0.09, -0.12, 0.09]
+    view.CameraFocalPoint = [0, 0, 0.01]
+    view.CameraViewUp = [0, 0, 1]
+    ResetCamera(view)
+    SaveScreenshot(png, view, ImageResolution=[800, 600])
+    from vtkmodules.vtkIOImage import vtkPNGReader
+    r = vtkPNGReader()
+    r.SetFileName(png)
+    r.Update()
+    img = vtk_to_numpy(r.GetOutput().GetPointData().GetScalars()).astype(int)[:, :3]
+    drawn = (np.abs(img - 255).sum(axis=1) > 30).mean()
+    print("png", png, "drawn fraction %.3f" % drawn)
+EOF2
+if PYTHONPATH=$SITE timeout 300 "${RENDER[@]}" pvbatch "$WORK/ellipsoids.py" "$WORK/rice/series.pvd" \
+  $PNG >"$WORK/pv_rice.out" 2>&1; then
+  line=$(grep '^ellipsoids' "$WORK/pv_rice.out")
+  if echo "$line" | grep -q "^ellipsoids 500 " &&
+    $PY -c "import sys; sys.exit(0 if float('$(echo "$line" | awk '{print $NF}')') < 0.02 else 1)" 2>/dev/null
+  then e2e_pass "pvbatch Tensor Glyph: $line"
+  else e2e_fail "pvbatch Tensor Glyph: want 500 ellipsoids within 2 % of the semi-axes" "$line"; fi
+  if [ -n "$PNG" ]; then
+    pl=$(grep '^png' "$WORK/pv_rice.out")
+    frac=$(echo "$pl" | awk '{print $NF}')
+    if [ -s "$PNG" ] && $PY -c "import sys; sys.exit(0 if 0.01 < float('$frac') < 0.95 else 1)" 2>/dev/null
+    then e2e_pass "pvbatch renders the ellipsoids: $(basename "$PNG") $(stat -c %s "$PNG") bytes, drawn fraction $frac"
+    else e2e_fail "pvbatch render: blank or missing image" "$pl"; fi
+    [ -n "${SEEDDEM_KEEP_PNG:-}" ] && cp "$PNG" "$SEEDDEM_KEEP_PNG"
+  fi
+else
+  e2e_fail "pvbatch Tensor Glyph runs" "$(grep -v '^ *[0-9]* *0x' "$WORK/pv_rice.out" | tail -20)"
 fi
 e2e_finish
