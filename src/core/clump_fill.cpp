@@ -52,11 +52,120 @@ void union_mass_properties(const std::vector<SubSphere>& spheres, const Vec3& h,
   inertia = Vec3(second.y() + second.z(), second.x() + second.z(), second.x() + second.y());
 }
 
-}  // namespace
+// Distance from a point (px, py) inside the ellipse x^2/A^2 + y^2/B^2 = 1
+// to its outline: the minimum over theta of |(A cos t, B sin t) - p| by a
+// fixed sampling of the first quadrant (p is taken to |p|; the nearest
+// point of an interior point of the first quadrant lies there) refined by
+// Newton on the stationarity condition. Deterministic.
+double distance_inside_ellipse(double A, double B, double px, double py) {
+  px = std::abs(px);
+  py = std::abs(py);
+  auto d2 = [&](double t) {
+    const double dx = A * std::cos(t) - px, dy = B * std::sin(t) - py;
+    return dx * dx + dy * dy;
+  };
+  constexpr int kSamples = 512;
+  const double half_pi = 2.0 * std::atan(1.0);
+  double best_t = 0.0, best = d2(0.0);
+  for (int i = 1; i <= kSamples; ++i) {
+    const double t = half_pi * i / kSamples;
+    const double v = d2(t);
+    if (v < best) best = v, best_t = t;
+  }
+  // Newton on f(t) = d/dt d2 / 2 = (B^2 - A^2) sin t cos t + A px sin t - B py cos t.
+  double t = best_t;
+  for (int it = 0; it < 20; ++it) {
+    const double s = std::sin(t), c = std::cos(t);
+    const double f = (B * B - A * A) * s * c + A * px * s - B * py * c;
+    const double fp = (B * B - A * A) * (c * c - s * s) + A * px * c + B * py * s;
+    if (fp == 0.0) break;
+    const double tn = std::clamp(t - f / fp, 0.0, half_pi);
+    if (std::abs(tn - t) < 1e-15) break;
+    t = tn;
+  }
+  return std::sqrt(std::min(best, d2(t)));
+}
 
-ClumpTemplate fill_ellipsoid(const Vec3& axes, int k) {
+void check_axes(const Vec3& axes) {
   if (!(axes.allFinite() && axes.minCoeff() > 0.0))
     throw std::invalid_argument("fill_ellipsoid: the semi-axes must be positive and finite");
+}
+
+ClumpTemplate fill_triaxial(const Vec3& axes, int k) {
+  if (k < 4 || k > kMaxClumpSpheres - 1 || k % 2 != 0)
+    throw std::invalid_argument(
+        "fill_ellipsoid: k = " + std::to_string(k) +
+        " cannot be honoured: the triaxial (double-row) fill takes an even number of spheres, "
+        "4 <= k <= " +
+        std::to_string(kMaxClumpSpheres - 1) + " (e.g. 4, 8, 10, 16, 20)");
+  // Sorted semi-axes a >= b >= c and their body axes (ties: lower index first).
+  int ia = 0;
+  for (int d = 1; d < 3; ++d)
+    if (axes[d] > axes[ia]) ia = d;
+  int ib = (ia + 1) % 3, ic = (ia + 2) % 3;
+  if (axes[ic] > axes[ib] || (axes[ic] == axes[ib] && ic < ib)) std::swap(ib, ic);
+  const double a = axes[ia], b = axes[ib], c = axes[ic];
+  if (!(b - c > 1e-6 * a))
+    throw std::invalid_argument(
+        "fill_ellipsoid: the triaxial fill needs three distinct semi-axes (middle - smallest > "
+        "1e-6 x largest); for a spheroid the two rows coincide: use the chain");
+  const double focal2 = a * a - c * c;  // > 0 since a >= b > c
+  const double x_end = focal2 / a;
+  const int n = (k + 2) / 2;  // stations
+
+  ClumpTemplate t;
+  t.axes = axes;
+  t.method = ClumpMethod::triaxial;
+  t.spheres.reserve(static_cast<std::size_t>(k));
+  for (int i = 0; i < n; ++i) {
+    // -1 .. 1, exactly antisymmetric (integer numerator), so the fill is
+    // mirror-symmetric bit for bit
+    const double u = static_cast<double>(2 * i - (n - 1)) / (n - 1);
+    const double x = u * x_end;
+    const double r = c * std::sqrt(std::max(0.0, 1.0 - x * x / focal2));
+    Vec3 offset = Vec3::Zero();
+    offset[ia] = x;
+    if (i == 0 || i == n - 1) {  // the tips: one sphere on the axis
+      t.spheres.push_back({offset, r});
+      continue;
+    }
+    // Largest y with the circle (x, y; r) inside the ellipse (a, b): the
+    // inside distance decreases along y on [0, y_max] (y_max: the outline).
+    double lo = 0.0, hi = b * std::sqrt(std::max(0.0, 1.0 - x * x / (a * a)));
+    if (distance_inside_ellipse(a, b, x, 0.0) < r) hi = 0.0;  // cannot happen for a >= b > c
+    for (int it = 0; it < 80 && hi > lo; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (distance_inside_ellipse(a, b, x, mid) >= r ? lo : hi) = mid;
+    }
+    for (double sign : {-1.0, 1.0}) {
+      Vec3 o = offset;
+      o[ib] = sign * lo;
+      t.spheres.push_back({o, r});
+    }
+  }
+  t.bounding_radius = 0.0;
+  Vec3 ext = Vec3::Zero();
+  for (const SubSphere& s : t.spheres) {
+    t.bounding_radius = std::max(t.bounding_radius, s.offset.norm() + s.radius);
+    ext = ext.cwiseMax(s.offset.cwiseAbs() + Vec3::Constant(s.radius));
+  }
+  // The union is mirror-symmetric in all three body planes (principal axes,
+  // centroid 0); the box covers the union (it protrudes a little) and the
+  // ellipsoid.
+  union_mass_properties(t.spheres, axes.cwiseMax(ext), t.volume_union,
+                        t.inertia_union_unit_density);
+  return t;
+}
+
+}  // namespace
+
+const char* to_string(ClumpMethod method) {
+  return method == ClumpMethod::triaxial ? "triaxial" : "chain";
+}
+
+ClumpTemplate fill_ellipsoid(const Vec3& axes, int k, ClumpMethod method) {
+  check_axes(axes);
+  if (method == ClumpMethod::triaxial) return fill_triaxial(axes, k);
   if (k < 1 || k > kMaxClumpSpheres || k % 2 == 0)
     throw std::invalid_argument(
         "fill_ellipsoid: k = " + std::to_string(k) +

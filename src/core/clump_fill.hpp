@@ -1,7 +1,9 @@
 #pragma once
 // Multi-sphere (clump) approximation of an ellipsoid for contact detection.
+// Two methods (docs/shapes.md has the figures): ClumpMethod::chain (the
+// default) and ClumpMethod::triaxial (below the chain's description).
 //
-// Method: axial chain of inscribed spheres (docs/shapes.md has the figures).
+// Method chain: axial chain of inscribed spheres.
 //  * The chain lies on the longest semi-axis a (body axis argmax(axes)); the
 //    cross-section is represented by the geometric mean of the two other
 //    semi-axes, beta = sqrt(b c), i.e. the chain approximates the spheroid
@@ -20,6 +22,31 @@
 //  * Deterministic: the geometry is closed-form and the Monte-Carlo union
 //    figures use a fixed-seed generator of our own (same numbers everywhere).
 //
+// Method triaxial: a double row that represents all three semi-axes. Sort
+// the semi-axes a >= b >= c (body axes i_a, i_b, i_c). Stations x_j
+// equally spaced on [-x_e, x_e], x_e = (a^2 - c^2)/a, n = (k + 2)/2 of them.
+//  * Radius r_j = c sqrt(1 - x_j^2 / (a^2 - c^2)): the chain's inscribed
+//    radius in the spheroid (a, c, c), so the row reaches the c extent (c
+//    exactly at the centre, the tip curvature c^2/a at the ends).
+//  * Offset along b: y_j = the largest y >= 0 such that the circle of radius
+//    r_j centred (x_j, y_j) lies inside the ellipse (a, b) of the a-b plane
+//    (tangent to the outline there; bisection on y, distance to the ellipse
+//    by sampling + Newton, deterministic). Two spheres at (x_j, +-y_j, 0) at
+//    interior stations, one on the axis at the two end stations (y = 0
+//    there analytically: the tip sphere touches the tip). So k = 2n - 2 is
+//    even, 4 <= k <= 50; k = 4 is crude (a gap between centre and tips).
+//  * Extents: exactly a along a (k >= 4) and c along c; along b, y_0 + c
+//    = b at the centre if n is odd (station x = 0: y_0 = b - c when the
+//    outline's curvature radius a^2/b >= c, true for prolate grains).
+//  * At x = 0 the cross-section is a stadium (two circles of radius c at
+//    +-(b - c)), which bulges out of the ellipse (b, c) at oblique angles:
+//    the method's only protrusion (rice: see docs/shapes.md). Resting on c,
+//    the body stands on two rows at +-y_j: the centre height rises as
+//    c + y_0 |sin phi| when it rolls by phi about its long axis, a true
+//    resting position (the chain's round cross-section has none).
+//  * Needs b > c (three distinct sorted semi-axes in the sense b - c >
+//    1e-6 a), otherwise the pairs coincide: throws, use chain.
+//
 // The union is for contact only: a body's mass and inertia must come from the
 // ellipsoid, m = rho ellipsoid_volume(axes) and I = ellipsoid_principal_inertia
 // (m, axes) (core/rigid_body.hpp), never from the overlapping spheres. The
@@ -29,6 +56,8 @@
 #include "core/vec.hpp"
 
 namespace seeddem {
+
+enum class ClumpMethod { chain, triaxial };
 
 struct SubSphere {
   Vec3 offset;  // body frame
@@ -41,15 +70,22 @@ struct ClumpTemplate {
   Vec3 axes;               // the ellipsoid approximated
   double volume_union;     // Monte-Carlo volume of the sphere union (reported, not used for mass)
   Vec3 inertia_union_unit_density;  // principal moments of the union at density 1 (reported)
+  ClumpMethod method = ClumpMethod::chain;
 };
 
-// Largest k accepted by fill_ellipsoid.
+// Largest k accepted by fill_ellipsoid (chain; the triaxial fill takes even
+// k up to kMaxClumpSpheres - 1).
 inline constexpr int kMaxClumpSpheres = 51;
 
 // Fills the ellipsoid with k spheres by the axial chain above. k must be odd,
 // 1 <= k <= kMaxClumpSpheres (1, 3, 5, 9, 15, 21, ...); otherwise, or for
 // non-positive or non-finite axes, throws std::invalid_argument saying so.
 // For a sphere (a = b = c) every k gives k coincident spheres: use k = 1.
-ClumpTemplate fill_ellipsoid(const Vec3& axes, int k);
+// With ClumpMethod::triaxial: the double row above; k even, 4 <= k <= 50,
+// b - c > 1e-6 a (throws std::invalid_argument otherwise).
+ClumpTemplate fill_ellipsoid(const Vec3& axes, int k, ClumpMethod method = ClumpMethod::chain);
+
+// "chain" / "triaxial" (for messages and input files).
+const char* to_string(ClumpMethod method);
 
 }  // namespace seeddem

@@ -2,6 +2,8 @@
 // ellipsoid. k = 1 for a sphere, convergence of the union towards the
 // ellipsoid for the rice grain (2.85 x 1.55 x 1.35 mm), extents, argument
 // checks, and the mass properties taken from the ellipsoid, not the union.
+// Then the triaxial (double-row) fill: extents a, b, c, symmetry, the rice
+// table, a resting position on c, argument checks.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -249,6 +251,171 @@ TEST(ClumpFill, MassPropertiesComeFromTheEllipsoid) {
         k, 100 * (mu / m - 1), 100 * (Iu.x() / I.x() - 1), 100 * (Iu.y() / I.y() - 1),
         100 * (Iu.z() / I.z() - 1));
   }
+}
+
+// ---------------------------------------------------------------------------
+// Triaxial (double-row) fill.
+
+Vec3 union_extent(const ClumpTemplate& t) {
+  Vec3 ext = Vec3::Zero();
+  for (const SubSphere& s : t.spheres)
+    ext = ext.cwiseMax(s.offset.cwiseAbs() + Vec3::Constant(s.radius));
+  return ext;
+}
+
+TEST(ClumpFillTriaxial, ExtentsSymmetryAndDeterminism) {
+  for (int k : {4, 6, 8, 10, 16, 20, 30, 50}) {
+    const ClumpTemplate t = fill_ellipsoid(kRice, k, ClumpMethod::triaxial);
+    const ClumpTemplate u = fill_ellipsoid(kRice, k, ClumpMethod::triaxial);
+    ASSERT_EQ(t.spheres.size(), static_cast<std::size_t>(k));
+    EXPECT_EQ(t.method, ClumpMethod::triaxial);
+    EXPECT_EQ(t.volume_union, u.volume_union);
+    EXPECT_EQ(t.inertia_union_unit_density, u.inertia_union_unit_density);
+    const int n = (k + 2) / 2;
+    for (std::size_t i = 0; i < t.spheres.size(); ++i) {
+      const SubSphere& s = t.spheres[i];
+      EXPECT_EQ(s.offset, u.spheres[i].offset);
+      EXPECT_EQ(s.offset.z(), 0.0);  // the a-b plane (the medial plane)
+      // every sphere has its mirror images in x and in y
+      for (const Vec3& m : {Vec3(-s.offset.x(), s.offset.y(), 0), Vec3(s.offset.x(), -s.offset.y(), 0)}) {
+        bool found = false;
+        for (const SubSphere& o : t.spheres)
+          found |= (o.offset - m).norm() < 1e-15 && o.radius == s.radius;
+        EXPECT_TRUE(found) << "k = " << k << " sphere " << i;
+      }
+    }
+    // the tips: one sphere each, on the axis, reaching a exactly
+    EXPECT_EQ(t.spheres.front().offset.y(), 0.0);
+    EXPECT_EQ(t.spheres.back().offset.y(), 0.0);
+    const Vec3 ext = union_extent(t);
+    EXPECT_NEAR(ext.x(), kRice.x(), 1e-12) << "k = " << k;
+    EXPECT_NEAR(t.bounding_radius, kRice.x(), 1e-12) << "k = " << k;
+    // c: reached at the centre station (n odd) and nowhere exceeded
+    EXPECT_LE(ext.z(), kRice.z() + 1e-12) << "k = " << k;
+    EXPECT_LE(ext.y(), kRice.y() + 1e-9) << "k = " << k;
+    if (n % 2 == 1) {
+      EXPECT_NEAR(ext.z(), kRice.z(), 1e-12) << "k = " << k;
+      EXPECT_NEAR(ext.y(), kRice.y(), 1e-9) << "k = " << k;
+      // centre station: the stadium, two spheres of radius c at +-(b - c)
+      const SubSphere& c0 = t.spheres[static_cast<std::size_t>(k / 2)];
+      EXPECT_NEAR(std::abs(c0.offset.y()), kRice.y() - kRice.z(), 1e-9);
+      EXPECT_NEAR(c0.radius, kRice.z(), 1e-12);
+    } else {
+      // no centre station: short of b and c (k = 6: -4.6 %, -4.4 %)
+      EXPECT_GT(ext.z(), 0.95 * kRice.z()) << "k = " << k;
+      EXPECT_GT(ext.y(), 0.95 * kRice.y()) << "k = " << k;
+    }
+  }
+  // The rows follow the sorted axes whichever slots they are in.
+  const ClumpTemplate a = fill_ellipsoid(kRice, 16, ClumpMethod::triaxial);
+  const ClumpTemplate c = fill_ellipsoid(Vec3(1.35, 2.85, 1.55), 16, ClumpMethod::triaxial);
+  for (std::size_t i = 0; i < 16; ++i) {
+    EXPECT_NEAR(c.spheres[i].offset.y(), a.spheres[i].offset.x(), 1e-15);
+    EXPECT_NEAR(c.spheres[i].offset.z(), a.spheres[i].offset.y(), 1e-15);
+    EXPECT_EQ(c.spheres[i].offset.x(), 0.0);
+    EXPECT_DOUBLE_EQ(c.spheres[i].radius, a.spheres[i].radius);
+  }
+}
+
+// Every sphere is tangent to (inside) the ellipsoid's outline in the a-b
+// plane: the in-plane distance from its centre to the ellipse equals r.
+TEST(ClumpFillTriaxial, SpheresTouchTheOutlineInTheABPlane) {
+  const ClumpTemplate t = fill_ellipsoid(kRice, 20, ClumpMethod::triaxial);
+  for (const SubSphere& s : t.spheres) {
+    double dmin = 1e300;
+    for (int i = 0; i < 200000; ++i) {
+      const double th = 2 * kPi * i / 200000;
+      dmin = std::min(dmin, std::hypot(kRice.x() * std::cos(th) - s.offset.x(),
+                                       kRice.y() * std::sin(th) - s.offset.y()));
+    }
+    EXPECT_NEAR(dmin, s.radius, 2e-6) << s.offset.transpose();
+  }
+}
+
+// The rice table for docs/shapes.md, next to the chain's at neighbouring k.
+TEST(ClumpFillTriaxial, RiceTable) {
+  const double Ve = ellipsoid_volume(kRice);
+  const Vec3 Ie = ellipsoid_principal_inertia(Ve, kRice);
+  std::printf(
+      "[measured] triaxial fill, rice 2.85x1.55x1.35 mm\n"
+      "[measured]  k | V_union err %% | I1 err %% | I2 err %% | I3 err %% | max gap mm | max "
+      "protrusion mm | a, b, c extents mm | sum of sphere volumes err %%\n");
+  double prev_ev = -1e300, prev_gap = 1e300;
+  for (int k : {4, 6, 8, 10, 16, 20, 30, 50}) {
+    const ClumpTemplate t = fill_ellipsoid(kRice, k, ClumpMethod::triaxial);
+    const double ev = 100.0 * (t.volume_union / Ve - 1.0);
+    const Vec3 ei = 100.0 * (t.inertia_union_unit_density.cwiseQuotient(Ie) - Vec3::Ones());
+    const double gap = max_gap(t), prot = max_protrusion(t);
+    const Vec3 ext = union_extent(t);
+    double sum = 0.0;
+    for (const SubSphere& s : t.spheres) sum += 4.0 / 3.0 * kPi * std::pow(s.radius, 3);
+    std::printf(
+        "[measured] %2d | %13.2f | %8.2f | %8.2f | %8.2f | %10.4f | %17.4f | %.4f %.4f %.4f | "
+        "%9.1f\n",
+        k, ev, ei.x(), ei.y(), ei.z(), gap, prot, ext.x(), ext.y(), ext.z(),
+        100.0 * (sum / Ve - 1.0));
+    // The union grows towards the swept stadium (+3.2 % at k = 50: it
+    // bulges out at oblique angles) and the gap closes.
+    EXPECT_GT(ev, prev_ev) << "k = " << k;
+    EXPECT_LT(gap, prev_gap) << "k = " << k;
+    EXPECT_LT(ev, 3.5) << "k = " << k;
+    prev_ev = ev;
+    prev_gap = gap;
+    // the stadium bulge is the only protrusion, half the chain's 0.096 mm
+    EXPECT_LT(prot, 0.05) << "k = " << k;
+    if (k >= 16) {
+      EXPECT_LT(gap, 0.08) << "k = " << k;  // chain: >= 0.104 mm at any k
+      EXPECT_LT(std::abs(ev), 3.5) << "k = " << k;
+      EXPECT_LT(ei.cwiseAbs().maxCoeff(), 7.0) << "k = " << k;
+    }
+  }
+}
+
+// Lying on c, the double row has a resting position: rolled by phi about the
+// long axis, the centre must rise (the chain's round cross-section keeps it
+// at c). Pure geometry: the height of the centre above the lowest point.
+TEST(ClumpFillTriaxial, RestingOnTheSmallestAxisIsAMinimum) {
+  auto height = [](const ClumpTemplate& t, double phi) {
+    const Mat3 R = Eigen::AngleAxisd(phi, Vec3::UnitX()).toRotationMatrix();
+    double h = 0;
+    for (const SubSphere& s : t.spheres) h = std::max(h, s.radius - (R * s.offset).z());
+    return h;
+  };
+  for (int k : {8, 10, 16, 20}) {
+    const ClumpTemplate t = fill_ellipsoid(kRice, k, ClumpMethod::triaxial);
+    const ClumpTemplate ch = fill_ellipsoid(kRice, k + 1);
+    const double h0 = height(t, 0.0);
+    for (double phi : {-0.3, -0.1, -0.02, 0.02, 0.1, 0.3}) {
+      // at least a tenth of the centre station's V, y_0 |sin phi| (y_0 = b - c)
+      EXPECT_GT(height(t, phi), h0 + 0.1 * (kRice.y() - kRice.z()) * std::abs(std::sin(phi)))
+          << "k = " << k << " phi = " << phi;
+      EXPECT_NEAR(height(ch, phi), height(ch, 0.0), 1e-12);  // the chain: neutral
+    }
+  }
+  const ClumpTemplate t = fill_ellipsoid(kRice, 16, ClumpMethod::triaxial);
+  std::printf("[measured] triaxial k=16 rolled about a: h(0) %.4f, h(0.1) %.4f, h(0.3) %.4f mm\n",
+              height(t, 0), height(t, 0.1), height(t, 0.3));
+}
+
+TEST(ClumpFillTriaxial, RejectsWhatItCannotHonour) {
+  for (int k : {-2, 0, 1, 2, 3, 5, 9, 51, 52, 100}) {
+    try {
+      (void)fill_ellipsoid(kRice, k, ClumpMethod::triaxial);
+      ADD_FAILURE() << "k = " << k << " accepted";
+    } catch (const std::invalid_argument& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("even"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("k = " + std::to_string(k)), std::string::npos) << msg;
+    }
+  }
+  EXPECT_NO_THROW((void)fill_ellipsoid(kRice, 50, ClumpMethod::triaxial));
+  // a spheroid: the rows would coincide
+  EXPECT_THROW((void)fill_ellipsoid(Vec3(2.85, 1.4, 1.4), 8, ClumpMethod::triaxial),
+               std::invalid_argument);
+  EXPECT_THROW((void)fill_ellipsoid(Vec3(2.85, NAN, 1.35), 8, ClumpMethod::triaxial),
+               std::invalid_argument);
+  EXPECT_STREQ(to_string(ClumpMethod::triaxial), "triaxial");
+  EXPECT_STREQ(to_string(ClumpMethod::chain), "chain");
 }
 
 }  // namespace
