@@ -225,12 +225,18 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
         const long long k = sh->integer("spheres");
         if (k > kMaxSubSpheres)
           sh->fail("spheres", "at most " + std::to_string(kMaxSubSpheres) + " spheres per body");
+        // chain: odd k, round cross-sections; triaxial: even k, reaches a, b, c
+        // (core/clump_fill.hpp, docs/shapes.md)
+        const ClumpMethod method = sh->choice("fill", {"chain", "triaxial"}, "chain") == "triaxial"
+                                       ? ClumpMethod::triaxial
+                                       : ClumpMethod::chain;
         try {
-          const ClumpTemplate t = fill_ellipsoid(shape.axes, static_cast<int>(k));
+          const ClumpTemplate t = fill_ellipsoid(shape.axes, static_cast<int>(k), method);
           shape.spheres = t.spheres;
           shape.bounding_radius = t.bounding_radius;
         } catch (const std::invalid_argument& e) {
-          sh->fail("spheres", e.what());
+          const std::string msg = e.what();
+          sh->fail(msg.find("distinct semi-axes") != std::string::npos ? "fill" : "spheres", msg);
         }
       } else {
         sh->fail("type",
