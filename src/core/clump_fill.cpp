@@ -92,12 +92,12 @@ void check_axes(const Vec3& axes) {
 }
 
 ClumpTemplate fill_triaxial(const Vec3& axes, int k) {
-  if (k < 4 || k > kMaxClumpSpheres - 1 || k % 2 != 0)
+  if (k < 6 || k > kMaxClumpSpheres - 1 || k % 4 != 2)
     throw std::invalid_argument(
         "fill_ellipsoid: k = " + std::to_string(k) +
-        " cannot be honoured: the triaxial (double-row) fill takes an even number of spheres, "
-        "4 <= k <= " +
-        std::to_string(kMaxClumpSpheres - 1) + " (e.g. 4, 8, 10, 16, 20)");
+        " cannot be honoured: the triaxial (double-row) fill takes k = 4 m + 2 spheres (an even "
+        "number of stations, none at the centre), 6 <= k <= " +
+        std::to_string(kMaxClumpSpheres - 1) + " (6, 10, 14, 18, 22, 26, 30, ...)");
   // Sorted semi-axes a >= b >= c and their body axes (ties: lower index first).
   int ia = 0;
   for (int d = 1; d < 3; ++d)
@@ -111,7 +111,7 @@ ClumpTemplate fill_triaxial(const Vec3& axes, int k) {
         "1e-6 x largest); for a spheroid the two rows coincide: use the chain");
   const double focal2 = a * a - c * c;  // > 0 since a >= b > c
   const double x_end = focal2 / a;
-  const int n = (k + 2) / 2;  // stations
+  const int n = (k + 2) / 2;  // stations, an even number
 
   ClumpTemplate t;
   t.axes = axes;

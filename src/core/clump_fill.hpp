@@ -23,29 +23,30 @@
 //    figures use a fixed-seed generator of our own (same numbers everywhere).
 //
 // Method triaxial: a double row that represents all three semi-axes. Sort
-// the semi-axes a >= b >= c (body axes i_a, i_b, i_c). Stations x_j
-// equally spaced on [-x_e, x_e], x_e = (a^2 - c^2)/a, n = (k + 2)/2 of them.
+// the semi-axes a >= b >= c (body axes i_a, i_b, i_c). n = (k + 2)/2
+// stations x_j equally spaced on [-x_e, x_e], x_e = (a^2 - c^2)/a; n is
+// even (no station at the centre), so k = 4m + 2, 6 <= k <= 50.
 //  * Radius r_j = c sqrt(1 - x_j^2 / (a^2 - c^2)): the chain's inscribed
-//    radius in the spheroid (a, c, c), so the row reaches the c extent (c
-//    exactly at the centre, the tip curvature c^2/a at the ends).
+//    radius in the spheroid (a, c, c), so the row reaches (nearly) the c
+//    extent and the tips (end radius c^2/a, the tip curvature).
 //  * Offset along b: y_j = the largest y >= 0 such that the circle of radius
 //    r_j centred (x_j, y_j) lies inside the ellipse (a, b) of the a-b plane
 //    (tangent to the outline there; bisection on y, distance to the ellipse
 //    by sampling + Newton, deterministic). Two spheres at (x_j, +-y_j, 0) at
 //    interior stations, one on the axis at the two end stations (y = 0
-//    there analytically: the tip sphere touches the tip). So k = 2n - 2 is
-//    even, 4 <= k <= 50; k = 4 is crude (a gap between centre and tips).
-//  * Extents: exactly a along a (k >= 4) and c along c; along b, y_0 + c
-//    = b at the centre if n is odd (station x = 0: y_0 = b - c when the
-//    outline's curvature radius a^2/b >= c, true for prolate grains).
-//  * At x = 0 the cross-section is a stadium (two circles of radius c at
-//    +-(b - c)), which bulges out of the ellipse (b, c) at oblique angles:
-//    the method's only protrusion (rice: see docs/shapes.md). Resting on c,
-//    the body stands on two rows at +-y_j: the centre height rises as
-//    c + y_0 |sin phi| when it rolls by phi about its long axis, a true
-//    resting position (the chain's round cross-section has none).
-//  * Needs b > c (three distinct sorted semi-axes in the sense b - c >
-//    1e-6 a), otherwise the pairs coincide: throws, use chain.
+//    there analytically: the tip sphere touches the tip).
+//  * Extents: a exactly; b and c short by the half station spacing's
+//    effect (rice k = 18: -0.3 %, -0.5 %). Near the centre the cross-section
+//    is nearly a stadium (two circles of radius ~c at ~+-(b - c)), which
+//    bulges out of the ellipse (b, c) at oblique angles: the method's only
+//    protrusion (rice: see docs/shapes.md).
+//  * Resting on c, the body stands on four spheres (the two central
+//    stations at +-x, each a pair at +-y): rolled about a or pitched about b,
+//    its centre rises (a kink, linear in the angle), so it has a true resting
+//    position. (A station at x = 0, with spheres centred at the centre of
+//    mass, would make small pitches neutral: hence n even.)
+//  * Needs b > c (b - c > 1e-6 a), otherwise the pairs coincide: throws,
+//    use chain.
 //
 // The union is for contact only: a body's mass and inertia must come from the
 // ellipsoid, m = rho ellipsoid_volume(axes) and I = ellipsoid_principal_inertia
@@ -73,15 +74,15 @@ struct ClumpTemplate {
   ClumpMethod method = ClumpMethod::chain;
 };
 
-// Largest k accepted by fill_ellipsoid (chain; the triaxial fill takes even
-// k up to kMaxClumpSpheres - 1).
+// Largest k accepted by fill_ellipsoid (chain; the triaxial fill takes
+// k = 4m + 2 up to kMaxClumpSpheres - 1).
 inline constexpr int kMaxClumpSpheres = 51;
 
 // Fills the ellipsoid with k spheres by the axial chain above. k must be odd,
 // 1 <= k <= kMaxClumpSpheres (1, 3, 5, 9, 15, 21, ...); otherwise, or for
 // non-positive or non-finite axes, throws std::invalid_argument saying so.
 // For a sphere (a = b = c) every k gives k coincident spheres: use k = 1.
-// With ClumpMethod::triaxial: the double row above; k even, 4 <= k <= 50,
+// With ClumpMethod::triaxial: the double row above; k = 4m + 2, 6 <= k <= 50,
 // b - c > 1e-6 a (throws std::invalid_argument otherwise).
 ClumpTemplate fill_ellipsoid(const Vec3& axes, int k, ClumpMethod method = ClumpMethod::chain);
 

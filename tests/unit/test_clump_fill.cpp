@@ -264,23 +264,24 @@ Vec3 union_extent(const ClumpTemplate& t) {
 }
 
 TEST(ClumpFillTriaxial, ExtentsSymmetryAndDeterminism) {
-  for (int k : {4, 6, 8, 10, 16, 20, 30, 50}) {
+  double prev_b = 0, prev_c = 0;
+  for (int k : {6, 10, 14, 18, 22, 30, 50}) {
     const ClumpTemplate t = fill_ellipsoid(kRice, k, ClumpMethod::triaxial);
     const ClumpTemplate u = fill_ellipsoid(kRice, k, ClumpMethod::triaxial);
     ASSERT_EQ(t.spheres.size(), static_cast<std::size_t>(k));
     EXPECT_EQ(t.method, ClumpMethod::triaxial);
     EXPECT_EQ(t.volume_union, u.volume_union);
     EXPECT_EQ(t.inertia_union_unit_density, u.inertia_union_unit_density);
-    const int n = (k + 2) / 2;
     for (std::size_t i = 0; i < t.spheres.size(); ++i) {
       const SubSphere& s = t.spheres[i];
       EXPECT_EQ(s.offset, u.spheres[i].offset);
       EXPECT_EQ(s.offset.z(), 0.0);  // the a-b plane (the medial plane)
-      // every sphere has its mirror images in x and in y
-      for (const Vec3& m : {Vec3(-s.offset.x(), s.offset.y(), 0), Vec3(s.offset.x(), -s.offset.y(), 0)}) {
+      EXPECT_NE(s.offset.x(), 0.0);  // no station at the centre
+      // every sphere has its mirror images in x and in y, bit for bit
+      for (const Vec3& m :
+           {Vec3(-s.offset.x(), s.offset.y(), 0), Vec3(s.offset.x(), -s.offset.y(), 0)}) {
         bool found = false;
-        for (const SubSphere& o : t.spheres)
-          found |= (o.offset - m).norm() < 1e-15 && o.radius == s.radius;
+        for (const SubSphere& o : t.spheres) found |= o.offset == m && o.radius == s.radius;
         EXPECT_TRUE(found) << "k = " << k << " sphere " << i;
       }
     }
@@ -290,26 +291,23 @@ TEST(ClumpFillTriaxial, ExtentsSymmetryAndDeterminism) {
     const Vec3 ext = union_extent(t);
     EXPECT_NEAR(ext.x(), kRice.x(), 1e-12) << "k = " << k;
     EXPECT_NEAR(t.bounding_radius, kRice.x(), 1e-12) << "k = " << k;
-    // c: reached at the centre station (n odd) and nowhere exceeded
-    EXPECT_LE(ext.z(), kRice.z() + 1e-12) << "k = " << k;
+    // b and c: never exceeded, approached as the central stations close in
+    EXPECT_LE(ext.z(), kRice.z()) << "k = " << k;
     EXPECT_LE(ext.y(), kRice.y() + 1e-9) << "k = " << k;
-    if (n % 2 == 1) {
-      EXPECT_NEAR(ext.z(), kRice.z(), 1e-12) << "k = " << k;
-      EXPECT_NEAR(ext.y(), kRice.y(), 1e-9) << "k = " << k;
-      // centre station: the stadium, two spheres of radius c at +-(b - c)
-      const SubSphere& c0 = t.spheres[static_cast<std::size_t>(k / 2)];
-      EXPECT_NEAR(std::abs(c0.offset.y()), kRice.y() - kRice.z(), 1e-9);
-      EXPECT_NEAR(c0.radius, kRice.z(), 1e-12);
-    } else {
-      // no centre station: short of b and c (k = 6: -4.6 %, -4.4 %)
-      EXPECT_GT(ext.z(), 0.95 * kRice.z()) << "k = " << k;
-      EXPECT_GT(ext.y(), 0.95 * kRice.y()) << "k = " << k;
+    EXPECT_GT(ext.z(), prev_c) << "k = " << k;
+    EXPECT_GT(ext.y(), prev_b) << "k = " << k;
+    prev_b = ext.y(), prev_c = ext.z();
+    EXPECT_GT(ext.z(), 0.95 * kRice.z()) << "k = " << k;  // k = 6: -4.4 %
+    EXPECT_GT(ext.y(), 0.95 * kRice.y()) << "k = " << k;
+    if (k >= 18) {
+      EXPECT_GT(ext.z(), 0.99 * kRice.z()) << "k = " << k;
+      EXPECT_GT(ext.y(), 0.99 * kRice.y()) << "k = " << k;
     }
   }
   // The rows follow the sorted axes whichever slots they are in.
-  const ClumpTemplate a = fill_ellipsoid(kRice, 16, ClumpMethod::triaxial);
-  const ClumpTemplate c = fill_ellipsoid(Vec3(1.35, 2.85, 1.55), 16, ClumpMethod::triaxial);
-  for (std::size_t i = 0; i < 16; ++i) {
+  const ClumpTemplate a = fill_ellipsoid(kRice, 18, ClumpMethod::triaxial);
+  const ClumpTemplate c = fill_ellipsoid(Vec3(1.35, 2.85, 1.55), 18, ClumpMethod::triaxial);
+  for (std::size_t i = 0; i < 18; ++i) {
     EXPECT_NEAR(c.spheres[i].offset.y(), a.spheres[i].offset.x(), 1e-15);
     EXPECT_NEAR(c.spheres[i].offset.z(), a.spheres[i].offset.y(), 1e-15);
     EXPECT_EQ(c.spheres[i].offset.x(), 0.0);
@@ -320,7 +318,7 @@ TEST(ClumpFillTriaxial, ExtentsSymmetryAndDeterminism) {
 // Every sphere is tangent to (inside) the ellipsoid's outline in the a-b
 // plane: the in-plane distance from its centre to the ellipse equals r.
 TEST(ClumpFillTriaxial, SpheresTouchTheOutlineInTheABPlane) {
-  const ClumpTemplate t = fill_ellipsoid(kRice, 20, ClumpMethod::triaxial);
+  const ClumpTemplate t = fill_ellipsoid(kRice, 22, ClumpMethod::triaxial);
   for (const SubSphere& s : t.spheres) {
     double dmin = 1e300;
     for (int i = 0; i < 200000; ++i) {
@@ -341,7 +339,7 @@ TEST(ClumpFillTriaxial, RiceTable) {
       "[measured]  k | V_union err %% | I1 err %% | I2 err %% | I3 err %% | max gap mm | max "
       "protrusion mm | a, b, c extents mm | sum of sphere volumes err %%\n");
   double prev_ev = -1e300, prev_gap = 1e300;
-  for (int k : {4, 6, 8, 10, 16, 20, 30, 50}) {
+  for (int k : {6, 10, 14, 18, 22, 30, 38, 50}) {
     const ClumpTemplate t = fill_ellipsoid(kRice, k, ClumpMethod::triaxial);
     const double ev = 100.0 * (t.volume_union / Ve - 1.0);
     const Vec3 ei = 100.0 * (t.inertia_union_unit_density.cwiseQuotient(Ie) - Vec3::Ones());
@@ -363,7 +361,7 @@ TEST(ClumpFillTriaxial, RiceTable) {
     prev_gap = gap;
     // the stadium bulge is the only protrusion, half the chain's 0.096 mm
     EXPECT_LT(prot, 0.05) << "k = " << k;
-    if (k >= 16) {
+    if (k >= 18) {
       EXPECT_LT(gap, 0.08) << "k = " << k;  // chain: >= 0.104 mm at any k
       EXPECT_LT(std::abs(ev), 3.5) << "k = " << k;
       EXPECT_LT(ei.cwiseAbs().maxCoeff(), 7.0) << "k = " << k;
@@ -372,47 +370,62 @@ TEST(ClumpFillTriaxial, RiceTable) {
 }
 
 // Lying on c, the double row has a resting position: rolled by phi about the
-// long axis, the centre must rise (the chain's round cross-section keeps it
-// at c). Pure geometry: the height of the centre above the lowest point.
+// long axis or pitched about the middle axis, the centre must rise (the
+// chain's round cross-section keeps it at beta when rolled). Pure geometry:
+// the height of the centre above the lowest point of the union.
 TEST(ClumpFillTriaxial, RestingOnTheSmallestAxisIsAMinimum) {
-  auto height = [](const ClumpTemplate& t, double phi) {
-    const Mat3 R = Eigen::AngleAxisd(phi, Vec3::UnitX()).toRotationMatrix();
+  auto height = [](const ClumpTemplate& t, const Vec3& axis, double phi) {
+    const Mat3 R = Eigen::AngleAxisd(phi, axis).toRotationMatrix();
     double h = 0;
     for (const SubSphere& s : t.spheres) h = std::max(h, s.radius - (R * s.offset).z());
     return h;
   };
-  for (int k : {8, 10, 16, 20}) {
+  for (int k : {10, 14, 18, 22, 30}) {
     const ClumpTemplate t = fill_ellipsoid(kRice, k, ClumpMethod::triaxial);
     const ClumpTemplate ch = fill_ellipsoid(kRice, k + 1);
-    const double h0 = height(t, 0.0);
+    const double h0 = height(t, Vec3::UnitX(), 0.0);
+    double y_min = 1e300, x_min = 1e300;  // the supporting rows' offsets
+    for (const SubSphere& s : t.spheres)
+      if (s.radius - h0 > -1e-12) {
+        y_min = std::min(y_min, std::abs(s.offset.y()));
+        x_min = std::min(x_min, std::abs(s.offset.x()));
+      }
+    EXPECT_GT(y_min, 0.15) << "k = " << k;  // mm: four supports, not one
+    EXPECT_GT(x_min, 0.0) << "k = " << k;
     for (double phi : {-0.3, -0.1, -0.02, 0.02, 0.1, 0.3}) {
-      // at least a tenth of the centre station's V, y_0 |sin phi| (y_0 = b - c)
-      EXPECT_GT(height(t, phi), h0 + 0.1 * (kRice.y() - kRice.z()) * std::abs(std::sin(phi)))
+      // a kink: the centre rises at least like y_min |sin phi| (roll) and
+      // x_min |sin phi| (pitch), until other spheres take over (higher still)
+      EXPECT_GE(height(t, Vec3::UnitX(), phi), h0 + y_min * std::abs(std::sin(phi)) - 1e-12)
           << "k = " << k << " phi = " << phi;
-      EXPECT_NEAR(height(ch, phi), height(ch, 0.0), 1e-12);  // the chain: neutral
+      EXPECT_GE(height(t, Vec3::UnitY(), phi), h0 + x_min * std::abs(std::sin(phi)) - 1e-12)
+          << "k = " << k << " phi = " << phi;
+      EXPECT_NEAR(height(ch, Vec3::UnitX(), phi), height(ch, Vec3::UnitX(), 0.0), 1e-12);
     }
   }
-  const ClumpTemplate t = fill_ellipsoid(kRice, 16, ClumpMethod::triaxial);
-  std::printf("[measured] triaxial k=16 rolled about a: h(0) %.4f, h(0.1) %.4f, h(0.3) %.4f mm\n",
-              height(t, 0), height(t, 0.1), height(t, 0.3));
+  const ClumpTemplate t = fill_ellipsoid(kRice, 18, ClumpMethod::triaxial);
+  std::printf(
+      "[measured] triaxial k=18 on c: h(0) %.4f mm; rolled 0.1, 0.3 rad: %.4f, %.4f; pitched "
+      "0.1, 0.3 rad: %.4f, %.4f mm\n",
+      height(t, Vec3::UnitX(), 0), height(t, Vec3::UnitX(), 0.1), height(t, Vec3::UnitX(), 0.3),
+      height(t, Vec3::UnitY(), 0.1), height(t, Vec3::UnitY(), 0.3));
 }
 
 TEST(ClumpFillTriaxial, RejectsWhatItCannotHonour) {
-  for (int k : {-2, 0, 1, 2, 3, 5, 9, 51, 52, 100}) {
+  for (int k : {-2, 0, 1, 2, 3, 4, 5, 8, 9, 16, 51, 54, 100}) {
     try {
       (void)fill_ellipsoid(kRice, k, ClumpMethod::triaxial);
       ADD_FAILURE() << "k = " << k << " accepted";
     } catch (const std::invalid_argument& e) {
       const std::string msg = e.what();
-      EXPECT_NE(msg.find("even"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("4 m + 2"), std::string::npos) << msg;
       EXPECT_NE(msg.find("k = " + std::to_string(k)), std::string::npos) << msg;
     }
   }
   EXPECT_NO_THROW((void)fill_ellipsoid(kRice, 50, ClumpMethod::triaxial));
   // a spheroid: the rows would coincide
-  EXPECT_THROW((void)fill_ellipsoid(Vec3(2.85, 1.4, 1.4), 8, ClumpMethod::triaxial),
+  EXPECT_THROW((void)fill_ellipsoid(Vec3(2.85, 1.4, 1.4), 10, ClumpMethod::triaxial),
                std::invalid_argument);
-  EXPECT_THROW((void)fill_ellipsoid(Vec3(2.85, NAN, 1.35), 8, ClumpMethod::triaxial),
+  EXPECT_THROW((void)fill_ellipsoid(Vec3(2.85, NAN, 1.35), 10, ClumpMethod::triaxial),
                std::invalid_argument);
   EXPECT_STREQ(to_string(ClumpMethod::triaxial), "triaxial");
   EXPECT_STREQ(to_string(ClumpMethod::chain), "chain");

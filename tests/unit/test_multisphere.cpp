@@ -1,15 +1,21 @@
 // Multi-sphere (clump) rigid bodies through the engine: the sphere limit,
 // conservation laws in clump-clump collisions, free rotation in the step
-// loop, and a rice clump settling flat on a plane.
+// loop, and a rice clump settling flat on a plane (the chain rolls on, the
+// triaxial double row comes to rest on its smallest axis); the scene input.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <random>
+#include <unistd.h>
 
 #include "core/clump_fill.hpp"
 #include "core/rigid_body.hpp"
 #include "dem_test_util.hpp"
+#include "io/input_tree.hpp"
+#include "scenes/scene.hpp"
 
 namespace seeddem {
 namespace {
@@ -19,9 +25,16 @@ using test::Mat;
 const Mat kSeed{5e6, 0.3, 1200.0};  // soft seed-like material
 const Mat kSteel{2e11, 0.3, 7800.0};
 const Vec3 kRice{2.85e-3, 1.55e-3, 1.35e-3};
+constexpr int kTriaxialK = 18;
+// The drop from 4 mm leaves the clump ~100 times the depth of its resting
+// well in rocking/rolling energy, which only the impacts of the contact
+// switching between rows dissipate (no rolling resistance here): after 1 s
+// it still rocks at ~3e-2 m/s, it is at rest (< 1e-7 m/s) from 2.25 s on
+// (measured every 0.25 s). 3 s leaves a margin.
+constexpr double kTriaxialRestTime = 3.0;  // s
 
-Shape clump_shape(const Vec3& axes, int k) {
-  const ClumpTemplate t = fill_ellipsoid(axes, k);
+Shape clump_shape(const Vec3& axes, int k, ClumpMethod method = ClumpMethod::chain) {
+  const ClumpTemplate t = fill_ellipsoid(axes, k, method);
   Shape s;
   s.kind = ShapeKind::multisphere;
   s.axes = axes;
@@ -220,6 +233,128 @@ TEST(Multisphere, RiceClumpSettlesFlatOnAPlane) {
   EXPECT_NEAR(height, -lowest, 0.01 * -lowest);
   // Flat means on a minor axis: the centre sits at most the middle semi-axis high.
   EXPECT_LT(height, kRice.y() * 1.01);
+}
+
+// The triaxial fill (core/clump_fill.hpp) in the same set-up: the double row
+// has a resting position on c (two rows at +-y and two central stations at
+// +-x: rolled or pitched, its centre rises), so the clump comes to rest,
+// lying on its smallest axis with its centre at the union's c extent.
+TEST(Multisphere, TriaxialRiceClumpComesToRestOnItsSmallestAxis) {
+  auto mats = test::two_materials(kSeed, kSteel, 0.3, 0.5);
+  const Shape shape = clump_shape(kRice, kTriaxialK, ClumpMethod::triaxial);
+  double rmin = 1, c_extent = 0;
+  for (const SubSphere& s : shape.spheres) {
+    rmin = std::min(rmin, s.radius);
+    c_extent = std::max(c_extent, std::abs(s.offset.z()) + s.radius);
+  }
+  auto sim = test::make_sim(mats, 0.1 * rayleigh(rmin, kSeed), Vec3(0, 0, -9.81), 0.05, 0.3e-3);
+  sim->walls.push_back(test::plane_wall(Vec3::Zero(), Vec3(0, 0, 1)));
+  sim->shapes.shapes.push_back(shape);
+  const Quat q0(Eigen::AngleAxisd(0.7, Vec3(1, 2, 0.5).normalized()));
+  add_clump(*sim, 0, Vec3(0, 0, 4e-3), q0, Vec3::Zero());
+  sim->setup();
+  const long long n = static_cast<long long>(kTriaxialRestTime / sim->config().dt);
+  sim->run(n);
+  const Particles& p = sim->particles;
+  const Mat3 R = p.q[0].toRotationMatrix();
+  const double c_up = std::abs(R.col(2).z());  // smallest axis . vertical
+  const double height = p.x[0].z();
+  std::printf(
+      "[measured] triaxial rice clump k=%d after %.1f s: speed %.2e m/s, |omega| %.2e rad/s, "
+      "c axis . vertical %.6f, centre %.4e m (union c extent %.4e m, %+.3f %%)\n",
+      kTriaxialK, kTriaxialRestTime, p.v[0].norm(), p.omega[0].norm(), c_up, height, c_extent,
+      100 * (height / c_extent - 1));
+  // The chain in the same set-up for contrast (printed, not asserted).
+  {
+    const Shape cs = clump_shape(kRice, 5);
+    double cr = 1;
+    for (const SubSphere& s : cs.spheres) cr = std::min(cr, s.radius);
+    auto chain = test::make_sim(mats, 0.1 * rayleigh(cr, kSeed), Vec3(0, 0, -9.81), 0.05, 0.3e-3);
+    chain->walls.push_back(test::plane_wall(Vec3::Zero(), Vec3(0, 0, 1)));
+    chain->shapes.shapes.push_back(cs);
+    add_clump(*chain, 0, Vec3(0, 0, 4e-3), q0, Vec3::Zero());
+    chain->setup();
+    chain->run(static_cast<long long>(kTriaxialRestTime / chain->config().dt));
+    std::printf("[measured] chain k=5, same drop, after %.1f s: speed %.2e m/s, |omega| %.2e rad/s\n",
+                kTriaxialRestTime, chain->particles.v[0].norm(), chain->particles.omega[0].norm());
+  }
+  EXPECT_LT(p.v[0].norm(), 1e-4);
+  EXPECT_LT(p.omega[0].norm() * kRice.x(), 1e-4);  // at rest: no rolling either
+  EXPECT_GT(c_up, 0.99);
+  EXPECT_NEAR(height, c_extent, 0.02 * c_extent);
+}
+
+// The scene input: `shape: {type: multisphere, semi_axes, spheres, fill}`.
+std::unique_ptr<Scene> clump_scene(const std::string& shape) {
+  const std::string yaml = R"(
+scene: {name: clumps, type: generic}
+simulation:
+  duration: 0.001
+  timestep: {rayleigh_factor: 0.2}
+  gravity: [0, 0, -9.81]
+  skin: 0.0003
+  domain: {min: [-0.02, -0.02, -0.001], max: [0.02, 0.02, 0.03]}
+materials:
+  - {name: seed, density: 1400, youngs_modulus: 5.0e6, poisson: 0.3}
+  - {name: steel, density: 7800, youngs_modulus: 2.0e11, poisson: 0.3}
+interactions:
+  - {materials: [seed, seed], friction: 0.5, restitution: 0.3}
+  - {materials: [seed, steel], friction: 0.5, restitution: 0.3}
+walls:
+  - {name: box, type: box, material: steel, min: [-0.019, -0.019, 0], max: [0.019, 0.019, 0.029],
+     faces: [xmin, xmax, ymin, ymax, bottom]}
+insertion:
+  - material: seed
+    count: 8
+    shape: )" + shape + R"(
+    region: {min: [-0.015, -0.015, 0.001], max: [0.015, 0.015, 0.025]}
+)";
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("seeddem_clump_test_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(path) << yaml;
+  struct Remove {
+    std::filesystem::path p;
+    ~Remove() { std::filesystem::remove(p); }
+  } remove{path};
+  return build_scene(InputNode::load(path.string(), {}), MPI_COMM_WORLD);
+}
+
+TEST(Multisphere, SceneInputSelectsTheFill) {
+  const std::string axes = "semi_axes: [2.85e-3, 1.55e-3, 1.35e-3]";
+  auto tri = clump_scene("{type: multisphere, " + axes + ", spheres: 18, fill: triaxial}");
+  ASSERT_EQ(tri->sim->shapes.shapes.size(), 1u);
+  const auto expect = fill_ellipsoid(kRice, 18, ClumpMethod::triaxial).spheres;
+  const auto& got = tri->sim->shapes.shapes[0].spheres;
+  ASSERT_EQ(got.size(), expect.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].offset, expect[i].offset);
+    EXPECT_EQ(got[i].radius, expect[i].radius);
+  }
+  EXPECT_EQ(tri->sim->global_count(), 8);
+  // default: the chain
+  auto chain = clump_scene("{type: multisphere, " + axes + ", spheres: 9}");
+  EXPECT_EQ(chain->sim->shapes.shapes[0].spheres.size(), 9u);
+  EXPECT_EQ(chain->sim->shapes.shapes[0].spheres[1].offset.y(), 0.0);
+  auto explicit_chain = clump_scene("{type: multisphere, " + axes + ", spheres: 9, fill: chain}");
+  EXPECT_EQ(explicit_chain->sim->shapes.shapes[0].spheres[1].offset,
+            chain->sim->shapes.shapes[0].spheres[1].offset);
+  // refusals name the key
+  auto message = [&](const std::string& shape) {
+    try {
+      (void)clump_scene(shape);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string bad_fill = message("{type: multisphere, " + axes + ", spheres: 9, fill: grid}");
+  EXPECT_NE(bad_fill.find("shape.fill"), std::string::npos) << bad_fill;
+  const std::string odd = message("{type: multisphere, " + axes + ", spheres: 9, fill: triaxial}");
+  EXPECT_NE(odd.find("4 m + 2"), std::string::npos) << odd;
+  EXPECT_NE(odd.find("shape.spheres"), std::string::npos) << odd;
+  const std::string spheroid = message(
+      "{type: multisphere, semi_axes: [2.85e-3, 1.4e-3, 1.4e-3], spheres: 18, fill: triaxial}");
+  EXPECT_NE(spheroid.find("shape.fill"), std::string::npos) << spheroid;
 }
 
 }  // namespace
