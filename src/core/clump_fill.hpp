@@ -36,7 +36,7 @@
 //    interior stations, one on the axis at the two end stations (y = 0
 //    there analytically: the tip sphere touches the tip).
 //  * Extents: a exactly; b and c short by the half station spacing's
-//    effect (rice k = 18: -0.3 %, -0.5 %). Near the centre the cross-section
+//    effect (rice k = 18: -0.50 %, -0.48 %). Near the centre the cross-section
 //    is nearly a stadium (two circles of radius ~c at ~+-(b - c)), which
 //    bulges out of the ellipse (b, c) at oblique angles: the method's only
 //    protrusion (rice: see docs/shapes.md).
