@@ -9,6 +9,7 @@
 #include <map>
 
 #include "engine/simulation.hpp"
+#include "mpi_test_util.hpp"
 #include "parallel/slab_decomposition.hpp"
 
 namespace seeddem {
@@ -58,27 +59,7 @@ std::unique_ptr<Simulation> vibrated_bed(MPI_Comm comm, int nparticles = 1200) {
   return sim;
 }
 
-std::map<std::int64_t, Vec3> gather_positions(const Simulation& s, MPI_Comm comm) {
-  int size = 1;
-  MPI_Comm_size(comm, &size);
-  std::vector<double> mine;
-  for (std::size_t i = 0; i < s.particles.n_local; ++i) {
-    mine.push_back(static_cast<double>(s.particles.gid[i]));
-    for (int d = 0; d < 3; ++d) mine.push_back(s.particles.x[i][d]);
-  }
-  int n = static_cast<int>(mine.size());
-  std::vector<int> counts(size), disp(size);
-  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
-  int tot = 0;
-  for (int r = 0; r < size; ++r) disp[r] = tot, tot += counts[r];
-  std::vector<double> all(tot);
-  MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), disp.data(), MPI_DOUBLE,
-                 comm);
-  std::map<std::int64_t, Vec3> out;
-  for (int k = 0; k + 3 < tot + 1; k += 4)
-    out[static_cast<std::int64_t>(all[k])] = Vec3(all[k + 1], all[k + 2], all[k + 3]);
-  return out;
-}
+using test::gather_positions;
 
 TEST(Decomposition, UsesAllRanksAndBalancesByCount) {
   auto sim = vibrated_bed(MPI_COMM_WORLD);
