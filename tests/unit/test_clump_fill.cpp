@@ -2,6 +2,8 @@
 // ellipsoid. k = 1 for a sphere, convergence of the union towards the
 // ellipsoid for the rice grain (2.85 x 1.55 x 1.35 mm), extents, argument
 // checks, and the mass properties taken from the ellipsoid, not the union.
+// Then the triaxial (double-row) fill: extents a, b, c, symmetry, the rice
+// table, a resting position on c, argument checks.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -249,6 +251,184 @@ TEST(ClumpFill, MassPropertiesComeFromTheEllipsoid) {
         k, 100 * (mu / m - 1), 100 * (Iu.x() / I.x() - 1), 100 * (Iu.y() / I.y() - 1),
         100 * (Iu.z() / I.z() - 1));
   }
+}
+
+// ---------------------------------------------------------------------------
+// Triaxial (double-row) fill.
+
+Vec3 union_extent(const ClumpTemplate& t) {
+  Vec3 ext = Vec3::Zero();
+  for (const SubSphere& s : t.spheres)
+    ext = ext.cwiseMax(s.offset.cwiseAbs() + Vec3::Constant(s.radius));
+  return ext;
+}
+
+TEST(ClumpFillTriaxial, ExtentsSymmetryAndDeterminism) {
+  double prev_b = 0, prev_c = 0;
+  for (int k : {6, 10, 14, 18, 22, 30, 50}) {
+    const ClumpTemplate t = fill_ellipsoid(kRice, k, ClumpMethod::triaxial);
+    const ClumpTemplate u = fill_ellipsoid(kRice, k, ClumpMethod::triaxial);
+    ASSERT_EQ(t.spheres.size(), static_cast<std::size_t>(k));
+    EXPECT_EQ(t.method, ClumpMethod::triaxial);
+    EXPECT_EQ(t.volume_union, u.volume_union);
+    EXPECT_EQ(t.inertia_union_unit_density, u.inertia_union_unit_density);
+    for (std::size_t i = 0; i < t.spheres.size(); ++i) {
+      const SubSphere& s = t.spheres[i];
+      EXPECT_EQ(s.offset, u.spheres[i].offset);
+      EXPECT_EQ(s.offset.z(), 0.0);  // the a-b plane (the medial plane)
+      EXPECT_NE(s.offset.x(), 0.0);  // no station at the centre
+      // every sphere has its mirror images in x and in y, bit for bit
+      for (const Vec3& m :
+           {Vec3(-s.offset.x(), s.offset.y(), 0), Vec3(s.offset.x(), -s.offset.y(), 0)}) {
+        bool found = false;
+        for (const SubSphere& o : t.spheres) found |= o.offset == m && o.radius == s.radius;
+        EXPECT_TRUE(found) << "k = " << k << " sphere " << i;
+      }
+    }
+    // the tips: one sphere each, on the axis, reaching a exactly
+    EXPECT_EQ(t.spheres.front().offset.y(), 0.0);
+    EXPECT_EQ(t.spheres.back().offset.y(), 0.0);
+    const Vec3 ext = union_extent(t);
+    EXPECT_NEAR(ext.x(), kRice.x(), 1e-12) << "k = " << k;
+    EXPECT_NEAR(t.bounding_radius, kRice.x(), 1e-12) << "k = " << k;
+    // b and c: never exceeded, approached as the central stations close in
+    EXPECT_LE(ext.z(), kRice.z()) << "k = " << k;
+    EXPECT_LE(ext.y(), kRice.y() + 1e-9) << "k = " << k;
+    EXPECT_GT(ext.z(), prev_c) << "k = " << k;
+    EXPECT_GT(ext.y(), prev_b) << "k = " << k;
+    prev_b = ext.y(), prev_c = ext.z();
+    EXPECT_GT(ext.z(), 0.95 * kRice.z()) << "k = " << k;  // k = 6: -4.4 %
+    EXPECT_GT(ext.y(), 0.95 * kRice.y()) << "k = " << k;
+    if (k >= 18) {
+      EXPECT_GT(ext.z(), 0.99 * kRice.z()) << "k = " << k;
+      EXPECT_GT(ext.y(), 0.99 * kRice.y()) << "k = " << k;
+    }
+  }
+  // The rows follow the sorted axes whichever slots they are in.
+  const ClumpTemplate a = fill_ellipsoid(kRice, 18, ClumpMethod::triaxial);
+  const ClumpTemplate c = fill_ellipsoid(Vec3(1.35, 2.85, 1.55), 18, ClumpMethod::triaxial);
+  for (std::size_t i = 0; i < 18; ++i) {
+    EXPECT_NEAR(c.spheres[i].offset.y(), a.spheres[i].offset.x(), 1e-15);
+    EXPECT_NEAR(c.spheres[i].offset.z(), a.spheres[i].offset.y(), 1e-15);
+    EXPECT_EQ(c.spheres[i].offset.x(), 0.0);
+    EXPECT_DOUBLE_EQ(c.spheres[i].radius, a.spheres[i].radius);
+  }
+}
+
+// Every sphere is tangent to (inside) the ellipsoid's outline in the a-b
+// plane: the in-plane distance from its centre to the ellipse equals r.
+TEST(ClumpFillTriaxial, SpheresTouchTheOutlineInTheABPlane) {
+  const ClumpTemplate t = fill_ellipsoid(kRice, 22, ClumpMethod::triaxial);
+  for (const SubSphere& s : t.spheres) {
+    double dmin = 1e300;
+    for (int i = 0; i < 200000; ++i) {
+      const double th = 2 * kPi * i / 200000;
+      dmin = std::min(dmin, std::hypot(kRice.x() * std::cos(th) - s.offset.x(),
+                                       kRice.y() * std::sin(th) - s.offset.y()));
+    }
+    EXPECT_NEAR(dmin, s.radius, 2e-6) << s.offset.transpose();
+  }
+}
+
+// The rice table for docs/shapes.md, next to the chain's at neighbouring k.
+TEST(ClumpFillTriaxial, RiceTable) {
+  const double Ve = ellipsoid_volume(kRice);
+  const Vec3 Ie = ellipsoid_principal_inertia(Ve, kRice);
+  std::printf(
+      "[measured] triaxial fill, rice 2.85x1.55x1.35 mm\n"
+      "[measured]  k | V_union err %% | I1 err %% | I2 err %% | I3 err %% | max gap mm | max "
+      "protrusion mm | a, b, c extents mm | sum of sphere volumes err %%\n");
+  double prev_ev = -1e300, prev_gap = 1e300;
+  for (int k : {6, 10, 14, 18, 22, 30, 38, 50}) {
+    const ClumpTemplate t = fill_ellipsoid(kRice, k, ClumpMethod::triaxial);
+    const double ev = 100.0 * (t.volume_union / Ve - 1.0);
+    const Vec3 ei = 100.0 * (t.inertia_union_unit_density.cwiseQuotient(Ie) - Vec3::Ones());
+    const double gap = max_gap(t), prot = max_protrusion(t);
+    const Vec3 ext = union_extent(t);
+    double sum = 0.0;
+    for (const SubSphere& s : t.spheres) sum += 4.0 / 3.0 * kPi * std::pow(s.radius, 3);
+    std::printf(
+        "[measured] %2d | %13.2f | %8.2f | %8.2f | %8.2f | %10.4f | %17.4f | %.4f %.4f %.4f | "
+        "%9.1f\n",
+        k, ev, ei.x(), ei.y(), ei.z(), gap, prot, ext.x(), ext.y(), ext.z(),
+        100.0 * (sum / Ve - 1.0));
+    // The union grows towards the swept stadium (+3.2 % at k = 50: it
+    // bulges out at oblique angles) and the gap closes.
+    EXPECT_GT(ev, prev_ev) << "k = " << k;
+    EXPECT_LT(gap, prev_gap) << "k = " << k;
+    EXPECT_LT(ev, 3.5) << "k = " << k;
+    prev_ev = ev;
+    prev_gap = gap;
+    // the stadium bulge is the only protrusion, half the chain's 0.096 mm
+    EXPECT_LT(prot, 0.05) << "k = " << k;
+    if (k >= 18) {
+      EXPECT_LT(gap, 0.08) << "k = " << k;  // chain: >= 0.104 mm at any k
+      EXPECT_LT(std::abs(ev), 3.5) << "k = " << k;
+      EXPECT_LT(ei.cwiseAbs().maxCoeff(), 7.0) << "k = " << k;
+    }
+  }
+}
+
+// Lying on c, the double row has a resting position: rolled by phi about the
+// long axis or pitched about the middle axis, the centre must rise (the
+// chain's round cross-section keeps it at beta when rolled). Pure geometry:
+// the height of the centre above the lowest point of the union.
+TEST(ClumpFillTriaxial, RestingOnTheSmallestAxisIsAMinimum) {
+  auto height = [](const ClumpTemplate& t, const Vec3& axis, double phi) {
+    const Mat3 R = Eigen::AngleAxisd(phi, axis).toRotationMatrix();
+    double h = 0;
+    for (const SubSphere& s : t.spheres) h = std::max(h, s.radius - (R * s.offset).z());
+    return h;
+  };
+  for (int k : {10, 14, 18, 22, 30}) {
+    const ClumpTemplate t = fill_ellipsoid(kRice, k, ClumpMethod::triaxial);
+    const ClumpTemplate ch = fill_ellipsoid(kRice, k + 1);
+    const double h0 = height(t, Vec3::UnitX(), 0.0);
+    double y_min = 1e300, x_min = 1e300;  // the supporting rows' offsets
+    for (const SubSphere& s : t.spheres)
+      if (s.radius - h0 > -1e-12) {
+        y_min = std::min(y_min, std::abs(s.offset.y()));
+        x_min = std::min(x_min, std::abs(s.offset.x()));
+      }
+    EXPECT_GT(y_min, 0.15) << "k = " << k;  // mm: four supports, not one
+    EXPECT_GT(x_min, 0.0) << "k = " << k;
+    for (double phi : {-0.3, -0.1, -0.02, 0.02, 0.1, 0.3}) {
+      // a kink: the centre rises at least like y_min |sin phi| (roll) and
+      // x_min |sin phi| (pitch), until other spheres take over (higher still)
+      EXPECT_GE(height(t, Vec3::UnitX(), phi), h0 + y_min * std::abs(std::sin(phi)) - 1e-12)
+          << "k = " << k << " phi = " << phi;
+      EXPECT_GE(height(t, Vec3::UnitY(), phi), h0 + x_min * std::abs(std::sin(phi)) - 1e-12)
+          << "k = " << k << " phi = " << phi;
+      EXPECT_NEAR(height(ch, Vec3::UnitX(), phi), height(ch, Vec3::UnitX(), 0.0), 1e-12);
+    }
+  }
+  const ClumpTemplate t = fill_ellipsoid(kRice, 18, ClumpMethod::triaxial);
+  std::printf(
+      "[measured] triaxial k=18 on c: h(0) %.4f mm; rolled 0.1, 0.3 rad: %.4f, %.4f; pitched "
+      "0.1, 0.3 rad: %.4f, %.4f mm\n",
+      height(t, Vec3::UnitX(), 0), height(t, Vec3::UnitX(), 0.1), height(t, Vec3::UnitX(), 0.3),
+      height(t, Vec3::UnitY(), 0.1), height(t, Vec3::UnitY(), 0.3));
+}
+
+TEST(ClumpFillTriaxial, RejectsWhatItCannotHonour) {
+  for (int k : {-2, 0, 1, 2, 3, 4, 5, 8, 9, 16, 51, 54, 100}) {
+    try {
+      (void)fill_ellipsoid(kRice, k, ClumpMethod::triaxial);
+      ADD_FAILURE() << "k = " << k << " accepted";
+    } catch (const std::invalid_argument& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("4 m + 2"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("k = " + std::to_string(k)), std::string::npos) << msg;
+    }
+  }
+  EXPECT_NO_THROW((void)fill_ellipsoid(kRice, 50, ClumpMethod::triaxial));
+  // a spheroid: the rows would coincide
+  EXPECT_THROW((void)fill_ellipsoid(Vec3(2.85, 1.4, 1.4), 10, ClumpMethod::triaxial),
+               std::invalid_argument);
+  EXPECT_THROW((void)fill_ellipsoid(Vec3(2.85, NAN, 1.35), 10, ClumpMethod::triaxial),
+               std::invalid_argument);
+  EXPECT_STREQ(to_string(ClumpMethod::triaxial), "triaxial");
+  EXPECT_STREQ(to_string(ClumpMethod::chain), "chain");
 }
 
 }  // namespace
