@@ -52,7 +52,7 @@ metering:
     diameter: 0.200          # m, D (paper 001 section 2.3.1)
     material: aluminium
     angular_velocity: 2.5    # rad/s, AV
-    start_time: 0.15         # s: the box settles first, then rotation and vacuum start
+    start_time: 0.25         # s: the box settles first, then rotation and vacuum start
   rows:
     # R2 = 75 mm, d2 = 1.1 mm; R1 = R2 - l_AD = 67 mm, d1 = 1.0 mm; N = 60.
     - {name: outer, radius: 0.075, hole_diameter: 1.1e-3, holes: 60, scraper_angle: 50}
@@ -69,15 +69,20 @@ metering:
     leak_fraction: 0.1       # free parameter
   scraper: {clearance: 1.2e-3, length: 6.0e-3, height: 4.0e-3}
   seed_box:
+    # Issue 7 (see metering_demo.yaml): corners inside the plate
+    # (hypot(0.055, 0.082) = 98.7 mm; the old x_max 0.065, floor -0.088 left a
+    # gap at 109 mm), wall top (0.055, -0.053) below both rows' exit, and
+    # 7000 seeds settle to ~ -58 mm (solid fraction 0.6), above the inner
+    # row's lowest point (-67 mm).
     x_min: -0.045
-    x_max: 0.065
+    x_max: 0.055
     depth: 0.012
-    floor: -0.088
-    height: 0.060
+    floor: -0.082
+    height: 0.029
     agitator: {amplitude: 0.5e-3, frequency: 12}   # stands in for the stirring wheel
   seeds:
     material: seed
-    count: 9000
+    count: 7000
     # Equivalent diameter (paper 001 eq. 1) from Table 1: mean
     # (1.74 x 1.65 x 1.63)^(1/3) = 1.673 mm; min (1.39 x 1.30 x 1.33)^(1/3) =
     # 1.338 mm; max (2.04 x 1.91 x 1.97)^(1/3) = 1.972 mm; std by propagating

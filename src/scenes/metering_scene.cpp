@@ -339,6 +339,20 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
     ag->finish();
   }
   if (floor <= -0.5 * diameter) box.fail("floor", "the box floor must lie above the plate's rim");
+  // The plate is the box's front wall: a box corner beyond the plate's rim
+  // leaves a gap between the rim, the floor and the side wall through which
+  // seeds leak out of the box (issue 7: the first demo lost 192 seeds through
+  // the corner x = 0.060, z = -0.085, 104 mm from the centre of a 100 mm
+  // plate).
+  for (const double x : {bx0, bx1})
+    for (const double z : {floor, floor + height})
+      if (std::hypot(x, z) > 0.5 * diameter)
+        box.fail(x == bx0 ? "x_min" : "x_max",
+                 "the box corner (x " + fmt(x, " m") + ", z " + fmt(z, " m") + ") lies " +
+                     fmt(std::hypot(x, z) * 1e3, " mm") +
+                     " from the plate centre, beyond the plate's rim (" +
+                     fmt(0.5e3 * diameter, " mm") +
+                     "): seeds leak out through the gap; move the side wall in or the floor up");
   box.finish();
 
   // ---- belt, drop, measurement ----
@@ -384,11 +398,41 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
   if (per_layer < 1) mt.child("seed_box").fail("depth", "the box is thinner than one seed");
   const long long layers = (count + per_layer - 1) / per_layer;
   const double fill_top = floor + clear + static_cast<double>(layers - 1) * lattice + 2.0 * r_max;
-  if (fill_top > floor + height)
+  // The lattice (spacing 2.2 r_max, solid fraction ~0.4) is loose: the seeds
+  // settle to a random packing before the plate starts. The settled bed top
+  // is estimated from the seed volume at a solid fraction of 0.6 (issue 7:
+  // the first demo, 1900 seeds in a 95 x 8 mm box, settled to a bed whose
+  // top, -73 mm averaged over x, is within 2 mm of this estimate, -75 mm,
+  // while the lattice reached -51 mm). The lattice may stand above the box top (it falls
+  // straight down into the box), the settled bed may not.
+  const double seed_volume =
+      kPi / 6.0 * (d_mean * d_mean * d_mean + 3.0 * d_mean * d_std * d_std);
+  settled_top_ = floor + static_cast<double>(count) * seed_volume / (0.6 * (bx1 - bx0) * depth);
+  if (fill_top > 0.5 * diameter)
     mt.child("seeds").fail("count", std::to_string(count) + " seeds need " +
                                         std::to_string(layers) +
                                         " lattice layers up to z = " + fmt(fill_top, " m") +
-                                        ", above the box top " + fmt(floor + height, " m"));
+                                        ", above the plate");
+  if (settled_top_ > floor + height)
+    mt.child("seeds").fail("count", std::to_string(count) + " seeds settle to a bed up to z = " +
+                                        fmt(settled_top_, " m") + " (estimate), above the box top " +
+                                        fmt(floor + height, " m"));
+  // Rising side: the held seeds leave the box over the top of the x_max side
+  // wall, which reaches the plate. If the wall (distances from the plate
+  // centre between its top corner and its floor corner) crosses a row's ring
+  // [R - r_max, R + r_max], the seeds held by that row run into it (issue 7:
+  // the first demo's wall top, x 0.060, z -0.045, lay on the outer circle).
+  {
+    const double d_top = std::hypot(bx1, floor + height), d_floor = std::hypot(bx1, floor);
+    for (const MeteringRow& r : rows_)
+      if (bx1 < r.radius + r_max && d_top < r.radius + r_max && d_floor > r.radius - r_max)
+        mt.child("seed_box")
+            .fail("height", "the top of the x_max side wall (x " + fmt(bx1, " m") + ", z " +
+                                fmt(floor + height, " m") + ") is " + fmt(d_top * 1e3, " mm") +
+                                " from the plate centre: the seeds held by row '" + r.name +
+                                "' (radius " + fmt(r.radius * 1e3, " mm") +
+                                ") run into the wall; lower the box top below the row");
+  }
   if (root.has("insertion"))
     root.fail("insertion", "the metering scene fills its seed box itself; remove 'insertion'");
   YAML::Node raw = root.raw();
@@ -407,7 +451,9 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
     ins["method"] = "lattice";
     ins["spacing"] = lattice;
     ins["region"]["min"] = vec_node(fill_lo);
-    ins["region"]["max"] = vec_node(fill_hi);
+    // Up to the lattice's top layer, which may stand above the box top.
+    ins["region"]["max"] = vec_node(
+        Vec3(fill_hi.x(), fill_hi.y(), std::max(fill_hi.z(), fill_top + clear)));
     YAML::Node list(YAML::NodeType::Sequence);
     list.push_back(ins);
     raw["insertion"] = list;
@@ -420,13 +466,19 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
     for (int q = 0; q < 3600 && !fills; ++q) {
       const double phi = -kPi + (q + 0.5) * 2.0 * kPi / 3600.0;
       const Vec3 hp = plate_point(r.radius, phi);
+      // The hole must dip at least one seed diameter into the settled bed
+      // (issue 7: the first demo's inner row, lowest point z = -67 mm, ran
+      // 7 mm above a bed whose top was at -74 mm and caught nothing).
       fills = phi >= suction_.start_angle && phi <= suction_.cutoff_angle && hp.x() >= bx0 &&
-              hp.x() <= bx1 && hp.z() >= floor && hp.z() <= fill_top;
+              hp.x() <= bx1 && hp.z() >= floor && hp.z() <= settled_top_ - d_mean;
     }
     if (!fills)
       mt_vac.fail("start_angle", "the vacuum sector never reaches the seed box: row '" + r.name +
                                      "' passes through no filled part of the box with the "
-                                     "vacuum on");
+                                     "vacuum on (it must dip one seed diameter into the "
+                                     "settled bed, estimated top z = " +
+                                     fmt(settled_top_, " m") +
+                                     "; raise metering.seeds.count or lower the row)");
   }
   if (suction_.cutoff_angle + 2.0 * kPi / rows_[0].holes > kPi)
     mt_vac.fail("cutoff_angle", "must be at least one hole pitch below 180 deg");
@@ -561,6 +613,7 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
                            fmt(suction_.sealed_force(r.hole_diameter) / (seed_mass_mean_ * 9.81)) +
                            " x weight), reach " +
                            fmt(suction_.reach(r.hole_diameter) * 1e3, " mm")});
+  derived.push_back({"settled bed top (estimate)", fmt(settled_top_, " m")});
   derived.push_back({"measurement from", fmt(measure_from_, " s")});
 }
 

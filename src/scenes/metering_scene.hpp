@@ -173,6 +173,8 @@ class MeteringScene : public Scene {
   std::vector<ReleaseEvent>& local_releases() { return local_releases_; }
   const std::vector<ReleaseEvent>& releases() const { return releases_; }
   double measure_from() const { return measure_from_; }
+  // Top of the settled seed bed, estimated at a solid fraction of 0.6 (m).
+  double settled_top() const { return settled_top_; }
   double park_x() const { return park_x_; }
 
  private:
@@ -185,6 +187,7 @@ class MeteringScene : public Scene {
   double belt_speed_ = 0, spacing_ = 0.045;
   long long spacings_wanted_ = 180;
   double measure_from_ = 0;
+  double settled_top_ = 0;
   double park_x_ = 0;
   double seed_mass_mean_ = 0;
   bool gathered_ = false;
