@@ -108,7 +108,7 @@ TEST(MeteringScene, DemoGeometryAndBeltSpeed) {
   const Vec3 h0 = m->hole_position(0, 0, 0.0);
   EXPECT_NEAR(h0.z(), -0.075, 1e-12);
   EXPECT_NEAR(h0.x(), 0.0, 1e-12);
-  const double t = 0.1 + 0.2;
+  const double t0 = m->suction().start_time, t = t0 + 0.2;
   const Vec3 h1 = m->hole_position(0, 0, t);
   EXPECT_NEAR(std::atan2(h1.x(), -h1.z()), 2.5 * 0.2, 1e-12);
   EXPECT_EQ(m->nearest_hole(0, h1, t), 0);
@@ -121,7 +121,7 @@ TEST(MeteringScene, DemoGeometryAndBeltSpeed) {
   EXPECT_DOUBLE_EQ(walls[0].motion.angular_velocity, 2.5);
   for (const Facet& f : walls[0].facets) EXPECT_NEAR(f.n.y(), 1.0, 1e-12);
   // The plate's velocity at the bottom hole points towards +X.
-  const Pose p = walls[0].motion.pose(0.2);
+  const Pose p = walls[0].motion.pose(t0 + 0.1);
   EXPECT_GT(p.velocity_at(Vec3(0, 0, -0.075)).x(), 0.0);
 }
 
@@ -182,7 +182,7 @@ TEST(MeteringScene, SeedBoxMustBeClosedByThePlateAndReachBothRows) {
   const double dm = 1.673e-3, ds = 0.085e-3;
   const double v = kPi / 6 * (dm * dm * dm + 3 * dm * ds * ds);
   EXPECT_NEAR(m->settled_top(), -0.082 + 3800 * v / (0.6 * 0.090 * 0.008), 1e-12);
-  EXPECT_LT(m->settled_top(), -0.067 - dm);  // the inner row dips > 1 seed diameter
+  EXPECT_GT(m->settled_top(), -0.067 + dm);  // the inner row dips > 1 seed diameter
   // Every seed starts inside the box's x and y range (the lattice may stand
   // above the box top).
   const Particles& p = scene->sim->particles;
