@@ -55,7 +55,7 @@ metering:
     start_time: 0.25         # s: the box settles first, then rotation and vacuum start
   rows:
     # R2 = 75 mm, d2 = 1.1 mm; R1 = R2 - l_AD = 67 mm, d1 = 1.0 mm; N = 60.
-    - {name: outer, radius: 0.075, hole_diameter: 1.1e-3, holes: 60, scraper_angle: 50}
+    - {name: outer, radius: 0.075, hole_diameter: 1.1e-3, holes: 60, scraper_angle: 56}   # 56 (was 50): above the x_max wall top
     - {name: inner, radius: 0.067, hole_diameter: 1.0e-3, holes: 60, phase: 3, scraper_angle: 58}
   cone_angle: 60             # deg, CA
   cone_depth: 0.5e-3         # m, countersink depth h_c (assumed)
@@ -70,19 +70,19 @@ metering:
   scraper: {clearance: 1.2e-3, length: 6.0e-3, height: 4.0e-3}
   seed_box:
     # Issue 7 (see metering_demo.yaml): corners inside the plate
-    # (hypot(0.055, 0.082) = 98.7 mm; the old x_max 0.065, floor -0.088 left a
-    # gap at 109 mm), wall top (0.055, -0.053) below both rows' exit, and
-    # 7000 seeds settle to ~ -58 mm (solid fraction 0.6), above the inner
-    # row's lowest point (-67 mm).
+    # (hypot(0.0625, 0.078) = 99.95 mm; the old x_max 0.065, floor -0.088 left
+    # a gap at 109 mm), x_max wall top (0.0625, -0.0435) 76.2 mm from the
+    # centre, just below both rows' exit, and 5100 seeds settling to ~ -61.6
+    # mm (solid fraction 0.6), above the inner row's lowest point (-67 mm).
     x_min: -0.045
-    x_max: 0.055
+    x_max: 0.0625
     depth: 0.012
-    floor: -0.082
-    height: 0.029
+    floor: -0.078
+    height: 0.0345
     agitator: {amplitude: 0.5e-3, frequency: 12}   # stands in for the stirring wheel
   seeds:
     material: seed
-    count: 7000
+    count: 5100
     # Equivalent diameter (paper 001 eq. 1) from Table 1: mean
     # (1.74 x 1.65 x 1.63)^(1/3) = 1.673 mm; min (1.39 x 1.30 x 1.33)^(1/3) =
     # 1.338 mm; max (2.04 x 1.91 x 1.97)^(1/3) = 1.972 mm; std by propagating

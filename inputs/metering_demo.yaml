@@ -4,7 +4,7 @@
 # (section 2.5). Scene type `metering`: every key in docs/input.md.
 # Demo: softened seeds (E 2.75e6 Pa, 10x below the literature value: the
 # suction force (1.4 mN) still compresses a seed by < 2 % of its radius), a
-# small seed box (3800 seeds) and 30 spacings per row: a few minutes on 2 cores.
+# small seed box (3100 seeds) and 30 spacings per row: a few minutes on 2 cores.
 scene:
   name: metering_demo
   type: metering
@@ -57,7 +57,8 @@ metering:
                              # the floor), then rotation and vacuum start
   rows:
     # R2 = 75 mm, d2 = 1.1 mm; R1 = R2 - l_AD = 67 mm, d1 = 1.0 mm; N = 60.
-    - {name: outer, radius: 0.075, hole_diameter: 1.1e-3, holes: 60, scraper_angle: 50}
+    # scraper_angle 56 (was 50): above the box's x_max wall top (see seed_box)
+    - {name: outer, radius: 0.075, hole_diameter: 1.1e-3, holes: 60, scraper_angle: 56}
     - {name: inner, radius: 0.067, hole_diameter: 1.0e-3, holes: 60, phase: 3, scraper_angle: 58}
   cone_angle: 60             # deg, CA
   cone_depth: 0.5e-3         # m, countersink depth h_c (assumed)
@@ -75,21 +76,23 @@ metering:
     # seeds) lost 192 seeds through the box corner (0.060, -0.085), 104 mm
     # from the centre of the 100 mm plate (the plate is the box's front wall),
     # its wall top (0.060, -0.045) lay on the outer circle, and its 2000 seeds
-    # settled to a bed ~10 mm deep (top ~ -74 mm), 7 mm below the inner row's
-    # lowest point (-67 mm): the inner row caught nothing. Now: corners
-    # inside the plate (hypot(0.055, 0.082) = 98.7 mm), the wall top
-    # (0.055, -0.053) 76.4 mm from the centre, below both rows' exit, and
-    # 3800 seeds settle to ~ -60 mm (estimate at solid fraction 0.6): the
-    # inner row dips ~7 mm, the outer ~15 mm into the bed.
+    # settled to a bed ~10 mm deep (top ~ -73 mm), below the inner row's
+    # lowest point (-67 mm): the inner row caught nothing. A second try (x_max
+    # 0.055, floor -0.082, top -0.053, 3800 seeds) spilled ~40 seeds per 0.05 s
+    # over the low x_max wall: the plate drags the bed up ~16 mm on the rising
+    # side. Now: floor -78 mm, x_max 62.5 mm (corner 99.95 mm from the centre,
+    # inside the plate), wall top -43.5 mm (76.2 mm from the centre, just
+    # below both rows' exit) and 3100 seeds settling to ~ -61.6 mm (estimate at
+    # solid fraction 0.6): the inner row dips ~5 mm, the outer ~13 mm.
     x_min: -0.035
-    x_max: 0.055
+    x_max: 0.0625
     depth: 0.008
-    floor: -0.082
-    height: 0.029
+    floor: -0.078
+    height: 0.0345
     agitator: {amplitude: 0.5e-3, frequency: 12}   # stands in for the stirring wheel
   seeds:
     material: seed
-    count: 3800              # settled bed top ~ -60 mm (see seed_box)
+    count: 3100              # settled bed top ~ -61.6 mm (see seed_box)
     # Equivalent diameter (paper 001 eq. 1) from Table 1: mean
     # (1.74 x 1.65 x 1.63)^(1/3) = 1.673 mm; min (1.39 x 1.30 x 1.33)^(1/3) =
     # 1.338 mm; max (2.04 x 1.91 x 1.97)^(1/3) = 1.972 mm; std by propagating

@@ -156,40 +156,40 @@ TEST(MeteringScene, BadInputsNameTheirKey) {
 // x_max wall top stood on the outer row's path, and its bed settled below the
 // inner row, which caught nothing; the scene accepted all three.
 TEST(MeteringScene, SeedBoxMustBeClosedByThePlateAndReachBothRows) {
-  // A box corner beyond the rim of the plate (hypot(0.060, 0.082) = 101.6 mm
+  // A box corner beyond the rim of the plate (hypot(0.065, 0.078) = 101.5 mm
   // > 100 mm): seeds leak out through the gap.
-  std::string e = error_of({"metering.seed_box.x_max=0.060"});
+  std::string e = error_of({"metering.seed_box.x_max=0.065"});
   EXPECT_NE(e.find("seed_box.x_max"), std::string::npos) << e;
   EXPECT_NE(e.find("beyond the plate's rim"), std::string::npos) << e;
   // The first demo's box: corner (0.060, -0.085) at 104 mm.
   e = error_of({"metering.seed_box.x_max=0.060", "metering.seed_box.floor=-0.085",
                 "metering.seed_box.height=0.040", "metering.seeds.count=2000"});
   EXPECT_NE(e.find("beyond the plate's rim"), std::string::npos) << e;
-  // The x_max wall top (0.055, -0.042), 69 mm from the centre, inside the
+  // The x_max wall top (0.0625, -0.038), 73 mm from the centre, inside the
   // outer row's ring: the held seeds would run into it.
   e = error_of({"metering.seed_box.height=0.040"});
   EXPECT_NE(e.find("seed_box.height"), std::string::npos) << e;
   EXPECT_NE(e.find("run into the wall"), std::string::npos) << e;
-  // 2000 seeds settle to ~ -70.6 mm: the inner row (lowest point -67 mm)
-  // never dips into the bed.
+  // 2000 seeds settle to ~ -67.4 mm: the inner row (lowest point -67 mm)
+  // does not dip one seed diameter into the bed.
   e = error_of({"metering.seeds.count=2000"});
   EXPECT_NE(e.find("never reaches the seed box: row 'inner'"), std::string::npos) << e;
   EXPECT_NE(e.find("settled bed"), std::string::npos) << e;
-  // The demo: 3800 seeds in 90 x 8 mm from z = -82 mm at solid fraction 0.6.
+  // The demo: 3100 seeds in 97.5 x 8 mm from z = -78 mm at solid fraction 0.6.
   auto scene = build({});
   auto* m = dynamic_cast<MeteringScene*>(scene.get());
   ASSERT_NE(m, nullptr);
   const double dm = 1.673e-3, ds = 0.085e-3;
   const double v = kPi / 6 * (dm * dm * dm + 3 * dm * ds * ds);
-  EXPECT_NEAR(m->settled_top(), -0.082 + 3800 * v / (0.6 * 0.090 * 0.008), 1e-12);
+  EXPECT_NEAR(m->settled_top(), -0.078 + 3100 * v / (0.6 * 0.0975 * 0.008), 1e-12);
   EXPECT_GT(m->settled_top(), -0.067 + dm);  // the inner row dips > 1 seed diameter
   // Every seed starts inside the box's x and y range (the lattice may stand
   // above the box top).
   const Particles& p = scene->sim->particles;
-  ASSERT_EQ(p.n_local, 3800u);
+  ASSERT_EQ(p.n_local, 3100u);
   for (std::size_t i = 0; i < p.n_local; ++i) {
     EXPECT_GT(p.x[i].x(), -0.035);
-    EXPECT_LT(p.x[i].x(), 0.055);
+    EXPECT_LT(p.x[i].x(), 0.0625);
     EXPECT_GT(p.x[i].y(), 0.0);
     EXPECT_LT(p.x[i].y(), 0.008);
   }
