@@ -108,7 +108,7 @@ TEST(MeteringScene, DemoGeometryAndBeltSpeed) {
   const Vec3 h0 = m->hole_position(0, 0, 0.0);
   EXPECT_NEAR(h0.z(), -0.075, 1e-12);
   EXPECT_NEAR(h0.x(), 0.0, 1e-12);
-  const double t = 0.1 + 0.2;
+  const double t0 = m->suction().start_time, t = t0 + 0.2;
   const Vec3 h1 = m->hole_position(0, 0, t);
   EXPECT_NEAR(std::atan2(h1.x(), -h1.z()), 2.5 * 0.2, 1e-12);
   EXPECT_EQ(m->nearest_hole(0, h1, t), 0);
@@ -121,7 +121,7 @@ TEST(MeteringScene, DemoGeometryAndBeltSpeed) {
   EXPECT_DOUBLE_EQ(walls[0].motion.angular_velocity, 2.5);
   for (const Facet& f : walls[0].facets) EXPECT_NEAR(f.n.y(), 1.0, 1e-12);
   // The plate's velocity at the bottom hole points towards +X.
-  const Pose p = walls[0].motion.pose(0.2);
+  const Pose p = walls[0].motion.pose(t0 + 0.1);
   EXPECT_GT(p.velocity_at(Vec3(0, 0, -0.075)).x(), 0.0);
 }
 
@@ -150,6 +150,49 @@ TEST(MeteringScene, BadInputsNameTheirKey) {
   EXPECT_NE(error_of({"metering.vacuum.cutoff_angle=-40"}).find("cutoff_angle"), std::string::npos);
   // The valid file builds.
   EXPECT_EQ(error_of({}), "");
+}
+
+// Issue 7: the first demo's box leaked seeds past the plate's rim, its
+// x_max wall top stood on the outer row's path, and its bed settled below the
+// inner row, which caught nothing; the scene accepted all three.
+TEST(MeteringScene, SeedBoxMustBeClosedByThePlateAndReachBothRows) {
+  // A box corner beyond the rim of the plate (hypot(0.065, 0.078) = 101.5 mm
+  // > 100 mm): seeds leak out through the gap.
+  std::string e = error_of({"metering.seed_box.x_max=0.065"});
+  EXPECT_NE(e.find("seed_box.x_max"), std::string::npos) << e;
+  EXPECT_NE(e.find("beyond the plate's rim"), std::string::npos) << e;
+  // The first demo's box: corner (0.060, -0.085) at 104 mm.
+  e = error_of({"metering.seed_box.x_max=0.060", "metering.seed_box.floor=-0.085",
+                "metering.seed_box.height=0.040", "metering.seeds.count=2000"});
+  EXPECT_NE(e.find("beyond the plate's rim"), std::string::npos) << e;
+  // The x_max wall top (0.0625, -0.038), 73 mm from the centre, inside the
+  // outer row's ring: the held seeds would run into it.
+  e = error_of({"metering.seed_box.height=0.040"});
+  EXPECT_NE(e.find("seed_box.height"), std::string::npos) << e;
+  EXPECT_NE(e.find("run into the wall"), std::string::npos) << e;
+  // 2000 seeds settle to ~ -67.4 mm: the inner row (lowest point -67 mm)
+  // does not dip one seed diameter into the bed.
+  e = error_of({"metering.seeds.count=2000"});
+  EXPECT_NE(e.find("never reaches the seed box: row 'inner'"), std::string::npos) << e;
+  EXPECT_NE(e.find("settled bed"), std::string::npos) << e;
+  // The demo: 3100 seeds in 97.5 x 8 mm from z = -78 mm at solid fraction 0.6.
+  auto scene = build({});
+  auto* m = dynamic_cast<MeteringScene*>(scene.get());
+  ASSERT_NE(m, nullptr);
+  const double dm = 1.673e-3, ds = 0.085e-3;
+  const double v = kPi / 6 * (dm * dm * dm + 3 * dm * ds * ds);
+  EXPECT_NEAR(m->settled_top(), -0.078 + 3100 * v / (0.6 * 0.0975 * 0.008), 1e-12);
+  EXPECT_GT(m->settled_top(), -0.067 + dm);  // the inner row dips > 1 seed diameter
+  // Every seed starts inside the box's x and y range (the lattice may stand
+  // above the box top).
+  const Particles& p = scene->sim->particles;
+  ASSERT_EQ(p.n_local, 3100u);
+  for (std::size_t i = 0; i < p.n_local; ++i) {
+    EXPECT_GT(p.x[i].x(), -0.035);
+    EXPECT_LT(p.x[i].x(), 0.0625);
+    EXPECT_GT(p.x[i].y(), 0.0);
+    EXPECT_LT(p.x[i].y(), 0.008);
+  }
 }
 
 }  // namespace
