@@ -3,13 +3,13 @@
 // loop, and a rice clump settling flat on a plane (the chain rolls on, the
 // triaxial double row comes to rest on its smallest axis); the scene input.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
-#include <unistd.h>
 
 #include "core/clump_fill.hpp"
 #include "core/rigid_body.hpp"
@@ -275,8 +275,9 @@ TEST(Multisphere, TriaxialRiceClumpComesToRestOnItsSmallestAxis) {
     add_clump(*chain, 0, Vec3(0, 0, 4e-3), q0, Vec3::Zero());
     chain->setup();
     chain->run(static_cast<long long>(kTriaxialRestTime / chain->config().dt));
-    std::printf("[measured] chain k=5, same drop, after %.1f s: speed %.2e m/s, |omega| %.2e rad/s\n",
-                kTriaxialRestTime, chain->particles.v[0].norm(), chain->particles.omega[0].norm());
+    std::printf(
+        "[measured] chain k=5, same drop, after %.1f s: speed %.2e m/s, |omega| %.2e rad/s\n",
+        kTriaxialRestTime, chain->particles.v[0].norm(), chain->particles.omega[0].norm());
   }
   EXPECT_LT(p.v[0].norm(), 1e-4);
   EXPECT_LT(p.omega[0].norm() * kRice.x(), 1e-4);  // at rest: no rolling either
@@ -355,6 +356,67 @@ TEST(Multisphere, SceneInputSelectsTheFill) {
   const std::string spheroid = message(
       "{type: multisphere, semi_axes: [2.85e-3, 1.4e-3, 1.4e-3], spheres: 18, fill: triaxial}");
   EXPECT_NE(spheroid.find("shape.fill"), std::string::npos) << spheroid;
+}
+
+}  // namespace
+}  // namespace seeddem
+
+namespace seeddem {
+namespace {
+
+// The neighbour list of a rotating clump bed is complete: every overlapping
+// pair of sub-spheres (brute force over all pairs, from the bodies' x and
+// q) is a contact the force loop saw, at every checked step of a pour with
+// a large skin (0.7 mm, the e2e rice scene's).
+TEST(Multisphere, ListIsCompleteForRotatingClumps) {
+  auto mats = test::two_materials(kSeed, kSteel, 0.3, 0.5);
+  const Shape shape = clump_shape(kRice, 5);
+  double rmin = 1;
+  for (const SubSphere& s : shape.spheres) rmin = std::min(rmin, s.radius);
+  auto sim = test::make_sim(mats, 0.2 * rayleigh(rmin, kSeed), Vec3(0, 0, -9.81), 0.05, 0.7e-3);
+  sim->walls.push_back(test::plane_wall(Vec3(0, 0, 0), Vec3(0, 0, 1)));
+  for (const Vec3& nrm : {Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0), Vec3(0, -1, 0)})
+    sim->walls.push_back(test::plane_wall(-0.012 * nrm, nrm));
+  sim->shapes.shapes.push_back(shape);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int gid = 0;
+  for (int k = 0; k < 6; ++k)
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j)
+        add_clump(*sim, gid++, Vec3(-0.009 + 0.006 * i, -0.009 + 0.006 * j, 0.004 + 0.006 * k),
+                  Quat(u(rng), u(rng), u(rng), u(rng)).normalized(), 0.3 * Vec3(u(rng), u(rng), 0),
+                  100 * Vec3(u(rng), u(rng), u(rng)));
+  sim->setup();
+  long long checked = 0, worst_missing = 0, max_contacts = 0;
+  for (int s = 0; s < 20000; ++s) {
+    sim->step();
+    if (s % 100 != 0) continue;
+    const Particles& p = sim->particles;
+    std::vector<Vec3> x;
+    std::vector<double> r;
+    std::vector<int> body;
+    for (std::size_t b = 0; b < p.n_local; ++b)
+      for (const SubSphere& ss : shape.spheres) {
+        x.push_back(p.x[b] + p.q[b] * ss.offset);
+        r.push_back(ss.radius);
+        body.push_back(static_cast<int>(b));
+      }
+    long long overlapping = 0;
+    for (std::size_t a = 0; a < x.size(); ++a)
+      for (std::size_t c = a + 1; c < x.size(); ++c)
+        if (body[a] != body[c] && (x[a] - x[c]).norm() < r[a] + r[c]) ++overlapping;
+    const long long seen = sim->contact_count();
+    worst_missing = std::max(worst_missing, overlapping - seen);
+    max_contacts = std::max(max_contacts, seen);
+    ++checked;
+  }
+  std::printf(
+      "[measured] clump list completeness: %lld checks, max contacts %lld, worst missing %lld, "
+      "rebuilds %lld\n",
+      checked, max_contacts, worst_missing, sim->counters().rebuilds);
+  EXPECT_GT(max_contacts, 50);
+  EXPECT_EQ(worst_missing, 0);
 }
 
 }  // namespace
