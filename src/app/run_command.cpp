@@ -42,8 +42,8 @@ std::unique_ptr<Scene> load_scene(const RunOptions& opt, MPI_Comm comm, int& exi
     if (rank_of(comm) == 0) std::cerr << "seeddem: error: " << e.what() << "\n";
     exit_code = 2;
   } catch (const std::invalid_argument& e) {
-    if (rank_of(comm) == 0) std::cerr << "seeddem: error: " << opt.scene_file << ": " << e.what()
-                                      << "\n";
+    if (rank_of(comm) == 0)
+      std::cerr << "seeddem: error: " << opt.scene_file << ": " << e.what() << "\n";
     exit_code = 2;
   }
   return nullptr;
@@ -80,10 +80,10 @@ int check_command(const RunOptions& opt) {
   if (rank_of(comm) == 0) {
     std::cout << opt.scene_file << ": valid scene '" << scene->plan.name << "' (type "
               << scene->plan.type << ")\n";
-    for (const auto& [k, v] : scene->derived) std::cout << "  " << std::left << std::setw(20) << k
-                                                        << " " << v << "\n";
-    std::cout << "  " << std::left << std::setw(20) << "duration" << " " << scene->plan.duration
-              << " s\n";
+    for (const auto& [k, v] : scene->derived)
+      std::cout << "  " << std::left << std::setw(20) << k << " " << v << "\n";
+    std::cout << "  " << std::left << std::setw(20) << "duration"
+              << " " << scene->plan.duration << " s\n";
   }
   return 0;
 }
@@ -98,7 +98,8 @@ int run_command(const RunOptions& opt) {
   if (!scene) return code;
 
   // The output folder must be writable before any work starts.
-  const fs::path out = opt.out_dir.empty() ? fs::path("out") / scene->plan.name : fs::path(opt.out_dir);
+  const fs::path out =
+      opt.out_dir.empty() ? fs::path("out") / scene->plan.name : fs::path(opt.out_dir);
   int ok = 1;
   std::string why;
   if (rank == 0) {
@@ -230,7 +231,23 @@ int run_command(const RunOptions& opt) {
   for (long long s = first_step; s <= plan.steps; ++s) {
     if (s == fault_step)
       throw std::runtime_error("injected fault (SEEDDEM_FAULT) at step " + std::to_string(s));
-    sim.step();
+    try {
+      sim.step();
+    } catch (const NonFiniteState& e) {
+      // Collective: every rank is here at the same step. No checkpoint of a
+      // broken state: the last periodic one and results.h5 (closed between
+      // writes) stay as they were.
+      if (e.here()) std::cerr << "seeddem: rank " << rank << ": error: " << e.what() << std::endl;
+      MPI_Barrier(comm);
+      if (rank == 0)
+        std::cerr << "seeddem: error: unstable run stopped at step " << s
+                  << " (non-finite state)\n  results up to the last sample: "
+                  << output->results_path() << "\n  last complete checkpoint: "
+                  << (output->last_checkpoint().empty() ? std::string("none")
+                                                        : output->last_checkpoint())
+                  << "\n  exit code 4" << std::endl;
+      return 4;
+    }
     scene->after_step();
     particle_steps += static_cast<long long>(sim.particles.n_local);
     const bool last = s == plan.steps;
@@ -258,7 +275,9 @@ int run_command(const RunOptions& opt) {
         stop_code = 128 + v.request;
         std::ostringstream o;
         o << "seeddem: stopped by signal " << v.request
-          << (v.request == SIGTERM ? " (SIGTERM)" : v.request == SIGINT ? " (SIGINT)" : "")
+          << (v.request == SIGTERM  ? " (SIGTERM)"
+              : v.request == SIGINT ? " (SIGINT)"
+                                    : "")
           << " at step " << s << " of " << plan.steps << ", t = " << sim.time() << " s";
         stop_message = o.str();
       }
@@ -290,8 +309,8 @@ int run_command(const RunOptions& opt) {
                   << (stop_code == 4 ? "\n  after changing the input (time step, stiffness, "
                                        "guards), continue with: seeddem run "
                                      : "\n  continue with: seeddem run ")
-                  << opt.scene_file << " --out " << out.string() << " --restart "
-                  << out.string() << "\n"
+                  << opt.scene_file << " --out " << out.string() << " --restart " << out.string()
+                  << "\n"
                   << "  exit code " << stop_code << std::endl;
       }
       return stop_code;
@@ -334,8 +353,8 @@ int run_command(const RunOptions& opt) {
     std::ostringstream csv;
     csv << std::setprecision(10) << "time_s,kinetic_energy_J,contacts,max_overlap_ratio,"
         << "mean_height_m";
-    for (const Wall& w : sim.walls) csv << ",force_x_" << w.name << "_N,force_y_" << w.name
-                                        << "_N,force_z_" << w.name << "_N";
+    for (const Wall& w : sim.walls)
+      csv << ",force_x_" << w.name << "_N,force_y_" << w.name << "_N,force_z_" << w.name << "_N";
     csv << "\n";
     for (const ThermoSample& t : scene->series) {
       csv << t.time << "," << t.kinetic_energy << "," << t.contacts << "," << t.max_overlap_ratio
@@ -353,22 +372,22 @@ int run_command(const RunOptions& opt) {
     j["code_version"] = kVersion;
     j["git"] = kGitDescribe;
     j["metrics"] = metrics;
-    j["cost"] = {{"wall_time_s", wall},
-                 {"steps", plan.steps},
-                 {"simulated_time_s", sim.time()},
-                 {"dt_s", plan.dt},
-                 {"particles", nparticles},
-                 {"particle_steps_per_s", total_ps / wall},
-                 {"ranks", nranks},
-                 {"rebuilds", sim.counters().rebuilds},
-                 {"output_time_s", out_cost.seconds},
-                 {"output_share", wall > 0 ? out_cost.seconds / wall : 0.0},
-                 {"output_bytes", out_cost.bytes},
-                 {"output_MB_per_s",
-                  out_cost.seconds > 0 ? out_cost.bytes / 1e6 / out_cost.seconds : 0.0},
-                 {"guard_checks", monitor.checks()},
-                 {"guard_time_s", guard_seconds},
-                 {"guard_share", wall > 0 ? guard_seconds / wall : 0.0}};
+    j["cost"] = {
+        {"wall_time_s", wall},
+        {"steps", plan.steps},
+        {"simulated_time_s", sim.time()},
+        {"dt_s", plan.dt},
+        {"particles", nparticles},
+        {"particle_steps_per_s", total_ps / wall},
+        {"ranks", nranks},
+        {"rebuilds", sim.counters().rebuilds},
+        {"output_time_s", out_cost.seconds},
+        {"output_share", wall > 0 ? out_cost.seconds / wall : 0.0},
+        {"output_bytes", out_cost.bytes},
+        {"output_MB_per_s", out_cost.seconds > 0 ? out_cost.bytes / 1e6 / out_cost.seconds : 0.0},
+        {"guard_checks", monitor.checks()},
+        {"guard_time_s", guard_seconds},
+        {"guard_share", wall > 0 ? guard_seconds / wall : 0.0}};
     j["guards"] = {{"max_overlap_ratio", guard_max_overlap},
                    {"max_speed_m_s", guard_max_speed},
                    {"speed_warn_m_s", monitor.limits().speed_warn},
@@ -379,11 +398,11 @@ int run_command(const RunOptions& opt) {
     if (!checkpoint.empty()) j["restarted_from"] = checkpoint;
     write_atomically(out / "summary.json", j.dump(2) + "\n");
     if (!opt.quiet) {
-      std::cout << "done in " << human_time(wall) << " (" << std::scientific
-                << std::setprecision(3) << total_ps / wall << " particle-steps/s)\n"
+      std::cout << "done in " << human_time(wall) << " (" << std::scientific << std::setprecision(3)
+                << total_ps / wall << " particle-steps/s)\n"
                 << std::defaultfloat << std::setprecision(6);
-      for (const auto& [k, v] : metrics) std::cout << "  " << std::left << std::setw(40) << k
-                                                   << " " << v << "\n";
+      for (const auto& [k, v] : metrics)
+        std::cout << "  " << std::left << std::setw(40) << k << " " << v << "\n";
       std::cout << "output: " << std::setprecision(3) << out_cost.bytes / 1e6 << " MB in "
                 << out_cost.seconds << " s (" << 100.0 * out_cost.seconds / wall
                 << " % of the run, "
@@ -392,8 +411,7 @@ int run_command(const RunOptions& opt) {
                 << std::setprecision(6);
       std::cout << "results: " << (out / "summary.json").string() << ", "
                 << (out / "thermo.csv").string() << ", " << output->results_path()
-                << (plan.output.vtk ? ", " + (out / "series.pvd").string() : std::string())
-                << "\n";
+                << (plan.output.vtk ? ", " + (out / "series.pvd").string() : std::string()) << "\n";
     }
   }
   return 0;

@@ -149,24 +149,35 @@ void Simulation::update_walls() {
 bool Simulation::needs_rebuild(double max_disp2) {
   // NaN compares false and would slip through the max: a non-finite
   // particle must stop the run, never be dropped silently later.
+  std::string bad;
   if (!(max_disp2 < std::numeric_limits<double>::infinity()))
-    for (std::size_t i = 0; i < particles.n_local; ++i)
-      if (!particles.x[i].allFinite() || !particles.v[i].allFinite()) fail_non_finite(i);
-  const double dp = std::sqrt(max_disp2);
+    for (std::size_t i = 0; i < particles.n_local && bad.empty(); ++i)
+      if (!particles.x[i].allFinite() || !particles.v[i].allFinite() ||
+          (shaped_ && !particles.q[i].coeffs().allFinite()))
+        bad = non_finite_message(i);
+  const double dp = bad.empty() ? std::sqrt(max_disp2) : 0.0;
   double dw = 0.0;
   for (std::size_t w = 0; w < walls.size(); ++w)
     dw = std::max(dw, walls[w].max_displacement(wall_pose_at_build_[w], walls[w].pose));
   // Pair lists stay valid while 2 dp < skin; wall lists while dp + dw < skin.
   const bool local = 2.0 * dp > cfg_.skin || dp + dw > cfg_.skin;
-  return decomp_->any(local);
+  // One reduction decides both: 2 = a non-finite particle somewhere (all
+  // ranks stop together), 1 = rebuild, 0 = keep the lists.
+  const double verdict = decomp_->max(!bad.empty() ? 2.0 : local ? 1.0 : 0.0);
+  if (verdict >= 2.0)
+    throw NonFiniteState(
+        bad.empty() ? "non-finite particle state on another rank at step " + std::to_string(step_)
+                    : bad,
+        !bad.empty());
+  return verdict >= 1.0;
 }
 
-void Simulation::fail_non_finite(std::size_t i) const {
+std::string Simulation::non_finite_message(std::size_t i) const {
   std::ostringstream o;
   o << "non-finite state of particle " << particles.gid[i] << " at step " << step_
     << ", t = " << time_ << " s: x = (" << particles.x[i].transpose() << "), v = ("
     << particles.v[i].transpose() << "); the time step is probably too large for the stiffness";
-  throw std::runtime_error(o.str());
+  return o.str();
 }
 
 void Simulation::remove_lost_particles() {
@@ -355,11 +366,7 @@ void Simulation::step() {
       update_contact_view(0, n);
       for (std::size_t k = 0; k < sub_.n_local; ++k)
         watch((sub_.x[k] - x_at_build_[k]).squaredNorm());
-      // A non-finite body shows in its sub-spheres; name the body.
-      if (!(dp2 < std::numeric_limits<double>::infinity()))
-        for (std::size_t i = 0; i < n; ++i)
-          if (!p.x[i].allFinite() || !p.v[i].allFinite() || !p.q[i].coeffs().allFinite())
-            fail_non_finite(i);
+      // A non-finite body shows in its sub-spheres: needs_rebuild names it.
     }
   } else if (rotation_) {
     kick_drift(std::true_type{});

@@ -9,6 +9,8 @@
 //   else forward ghosts
 //   forces (gravity, pairs, walls);  v += dt/2 F/m, w += dt/2 T/I
 #include <memory>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "contact/ellipsoid_contact.hpp"
@@ -56,6 +58,20 @@ struct EnergyBalance {
   double kinetic = 0, potential = 0, elastic = 0, dissipated = 0, wall_work = 0, fix_work = 0,
          removed = 0, initial = 0, error = 0, relative_error = 0;
   double potential_change = 0;  // potential - its value at setup
+};
+
+// A non-finite position, velocity or orientation, found on some rank. The
+// decision is collective (folded into the per-step rebuild reduction), so
+// every rank throws it at the same step and the run can stop cleanly (no
+// abort, the last checkpoint and results.h5 intact); `here` marks the rank
+// that holds the particle, whose message names it.
+class NonFiniteState : public std::runtime_error {
+ public:
+  NonFiniteState(const std::string& what, bool here) : std::runtime_error(what), here_(here) {}
+  bool here() const { return here_; }
+
+ private:
+  bool here_;
 };
 
 struct StepCounters {
@@ -214,7 +230,7 @@ class Simulation {
   void sort_particles();
   // Overlap of a wall candidate's particle with its facet (diagnostics).
   double wall_overlap(const WallCandidate& c) const;
-  [[noreturn]] void fail_non_finite(std::size_t i) const;
+  std::string non_finite_message(std::size_t i) const;
 };
 
 }  // namespace seeddem
