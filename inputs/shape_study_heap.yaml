@@ -1,25 +1,28 @@
 # Shape study (issue 6 item 6, "run time against error"), scene 2: angle of repose.
-# 400 rice seeds in a 30 x 30 mm column (16 lattice layers, up to ~100 mm)
-# are released at t = 0 and fall onto a finite 50 x 50 mm square plate with
-# no side walls; seeds that roll off fall out of simulation.domain and are
-# removed (lost_particles). The heap settles until the end (0.6 s). The angle
-# of repose is measured from the final snapshot by scaling/shapes/run_shape_study.py
-# (max centre height per 2 mm radial bin vs r, linear fit over 5 <= r <= 20 mm).
+# 400 rice seeds are poured (released from a 16-layer lattice, up to ~100 mm)
+# into a 30 x 30 mm open column standing on a finite 50 x 50 mm square plate
+# with no side walls, settle in the column until 0.25 s, then the column is
+# lifted at 0.3 m/s (the lifted-cylinder repose test, square section) and the
+# seeds slump into a heap; seeds that run off the plate edge fall out of
+# simulation.domain and are removed (lost_particles). The heap settles until
+# the end (0.65 s). The angle of repose is measured from the final snapshot by
+# scaling/shapes/run_shape_study.py (max centre height per 2 mm radial bin
+# about the heap's centroid vs r, linear fit over bin centres 5..20 mm).
 # This file is the REFERENCE variant (true ellipsoid); run_shape_study.py
 # replaces the line marked "# SHAPE" for the other variants. Seed, materials,
 # interactions and time-step rule as in inputs/shape_study_bed.yaml (see there).
 #
-# Capacity check: a cone on the 25 mm inscribed radius at 30-40 deg, bulk
-# packing ~0.6, holds ~230-330 seeds; 400 overfill the plate so the heap
-# reaches its edge and the excess falls off (a fixed-base heap).
+# (A first version dropped the column freely from 100 mm onto the plate: the
+# impact spread the seeds into a 1-3 layer disc, 266 of 400 spheres ran off,
+# "angles" of 7-17 deg measured the spreading, not the repose. Superseded.)
 scene:
   name: shape_study_heap
   type: generic
   thermo_interval: 0.005   # s
-  average_from: 0.5        # s: mean_* metrics over the last 0.1 s
+  average_from: 0.55       # s: mean_* metrics over the last 0.1 s
 
 simulation:
-  duration: 0.6            # s: fall of the column top ~0.14 s, then spreading and settling
+  duration: 0.65           # s: fill 0 - 0.25, lift from 0.25 (clears the ~20 mm fill by ~0.32), slump and settle
   timestep:
     rayleigh_factor: 0.2   # dt = 0.2 x Rayleigh step of the smallest (sub-)sphere / semi-axis
   gravity: [0, 0, -9.81]
@@ -50,6 +53,14 @@ walls:
     w: [0, 1, 0]
     length_u: 0.050
     length_w: 0.050
+  - name: column           # 30 x 30 mm open column (side faces only) on the plate, lifted from 0.25 s
+    type: box
+    material: aluminium
+    min: [-0.0151, -0.0151, 0.0]
+    max: [0.0151, 0.0151, 0.105]
+    faces: [xmin, xmax, ymin, ymax]
+    motion:
+      linear: {velocity: [0, 0, 0.3], start: 0.25}   # m/s: 0.3 m/s lift, ~20 mm fill cleared in ~0.07 s
 
 insertion:
   - material: seed
@@ -63,7 +74,7 @@ insertion:
     jitter: 0.0001
     region:
       min: [-0.015, -0.015, 0.003]
-      max: [0.015, 0.015, 0.100]
+      max: [0.015, 0.015, 0.100]   # inside the column (0.1 mm clear of its faces)
 
 output:
   snapshot_interval: 0.1   # s
