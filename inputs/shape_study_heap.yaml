@@ -7,7 +7,10 @@
 # simulation.domain and are removed (lost_particles). The heap settles until
 # the end (0.65 s). The angle of repose is measured from the final snapshot by
 # scaling/shapes/run_shape_study.py (max centre height per 2 mm radial bin
-# about the heap's centroid vs r, linear fit over bin centres 5..20 mm).
+# about the heap's centroid vs r, linear fit over bin centres 11..23 mm: the
+# flank between the flat top the 30 mm column leaves, r < ~12 mm, and the
+# plate edge at 25 mm; chosen after looking at the seed-1 profiles, where a
+# 5..20 mm fit mixed plateau and flank).
 # This file is the REFERENCE variant (true ellipsoid); run_shape_study.py
 # replaces the line marked "# SHAPE" for the other variants. Seed, materials,
 # interactions and time-step rule as in inputs/shape_study_bed.yaml (see there).

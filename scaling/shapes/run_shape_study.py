@@ -55,7 +55,7 @@ COLUMN = 0.005  # m: side of the square columns for the top-layer surface height
 # Heap scene (inputs/shape_study_heap.yaml)
 PLATE_HALF = 0.025
 BIN = 0.002               # m: radial bin width of the heap profile
-FIT_R = (0.005, 0.020)    # m: fitted range of bin centres ("the middle of the heap")
+FIT_R = (0.011, 0.023)    # m: fitted bin centres: the flank between the plateau (column half-width 15 mm) and the plate edge (25 mm)
 
 
 def shape_line(variant):
