@@ -49,6 +49,7 @@ def main():
             if v == "ellipsoid":
                 ax.plot(c, nf if nf else 0.1, MARK[v], ms=13, mfc="none", mec="k", label=LABEL[v])
                 continue
+            ax.annotate(v, (c, max(e, 1e-3)), xytext=(5, 4), textcoords="offset points", fontsize=7)
             ax.errorbar(c, max(e, 1e-3), yerr=[[min(spread / 2, max(e, 1e-3) * 0.999)], [spread / 2]],
                         fmt=MARK[v], ms=8, capsize=3, label=LABEL[v])
         if nf:

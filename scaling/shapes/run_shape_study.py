@@ -230,6 +230,17 @@ def collect(out, scenes, variants, seeds):
                 row.update(cost(d))
                 row.update(bed_observables(d) if scene == "bed" else heap_observables(d))
                 rows.append(row)
+            for d in sorted((out / "runs").glob(f"{scene}_{variant}_s{seeds[0]}_t*")):
+                if not (d / "summary.json").exists():
+                    continue
+                row = {"scene": scene, "variant": variant, "seed": seeds[0],
+                       "timing_repeat": int(d.name.rsplit("_t", 1)[1])}
+                meta = d / "run_meta.json"
+                if meta.exists() and meta.read_text():
+                    row["loadavg_1min_at_start"] = json.loads(meta.read_text())["loadavg_1min_at_start"]
+                row.update(cost(d))
+                row.update(bed_observables(d) if scene == "bed" else heap_observables(d))
+                rows.append(row)
     if not rows:
         return rows, []
     keys = []
@@ -246,13 +257,27 @@ def collect(out, scenes, variants, seeds):
     for variant in variants:
         a = {"variant": variant}
         for scene in scenes:
-            rs = [r for r in rows if r["scene"] == scene and r["variant"] == variant]
-            ref = [r for r in rows if r["scene"] == scene and r["variant"] == REFERENCE]
+            allr = [r for r in rows if r["scene"] == scene and r["variant"] == variant]
+            rs = [r for r in allr if "timing_repeat" not in r]  # one run per seed
+            ref = [r for r in rows if r["scene"] == scene and r["variant"] == REFERENCE
+                   and "timing_repeat" not in r]
             a[f"{scene}_runs"] = len(rs)
+            a[f"{scene}_timed_runs"] = len(allr)
             if not rs:
                 continue
+            # costs: median over every run (seeds and timing repeats)
             for k in COSTS:
-                a[f"{scene}_{k}"] = float(np.median([r[k] for r in rs]))
+                a[f"{scene}_{k}"] = float(np.median([r[k] for r in allr]))
+            cs = [r["cost_per_sim_s_per_1000"] for r in allr]
+            a[f"{scene}_cost_min_max"] = f"{min(cs):.3g}-{max(cs):.3g}"
+            # a timing repeat is the same serial run again: it must reproduce seed 1
+            for r in allr:
+                if "timing_repeat" in r:
+                    r0 = next((q for q in rs if q["seed"] == r["seed"]), None)
+                    k0 = OBS[scene][0]
+                    if r0 is not None and r0[k0] != r[k0]:
+                        print(f"warning: {scene} {variant} timing repeat {r['timing_repeat']}: "
+                              f"{k0} {r[k0]} != {r0[k0]} (not reproducible)")
             for k in OBS[scene]:
                 vals = np.array([r[k] for r in rs], float)
                 refm = float(np.mean([r[k] for r in ref])) if ref else float("nan")
@@ -301,10 +326,10 @@ def pct(v):
 def write_markdown(out, agg, noise, scenes):
     L = []
     if "bed" in scenes:
-        L += ["**Vibrated bed** (600 bodies; costs: median of the 2 seeds; observables: mean of "
+        L += ["**Vibrated bed** (600 bodies; costs: median over all timed runs (n in the last column); observables: mean of "
               "the 2 seeds; diff = relative difference to the ellipsoid, %; spread = |seed 1 - seed 2| "
               "relative to the ellipsoid mean, %)", "",
-              "| variant | dt us | us / particle-step | s per sim. s per 1000 bodies | x ellipsoid cost "
+              "| variant | dt us | us / particle-step | s per sim. s per 1000 bodies (range, n) | x ellipsoid cost "
               "| phi | diff % (spread) | H_top mm | phi(mean z) diff % (spread) | F_z mean N | "
               "F_z std N | std diff % (spread) | max overlap / r |",
               "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
@@ -312,9 +337,9 @@ def write_markdown(out, agg, noise, scenes):
         for a in agg:
             if not a.get("bed_runs"):
                 continue
-            L.append("| {} | {} | {} | {} | {} | {} | {} ({}) | {} | {} ({}) | {} | {} | {} ({}) | {} |".format(
+            L.append("| {} | {} | {} | {} ({}, {}) | {} | {} | {} ({}) | {} | {} ({}) | {} | {} | {} ({}) | {} |".format(
                 a["variant"], fmt(1e6 * a["bed_dt_s"]), fmt(a["bed_cost_per_particle_step_us"]),
-                fmt(a["bed_cost_per_sim_s_per_1000"]),
+                fmt(a["bed_cost_per_sim_s_per_1000"]), a["bed_cost_min_max"], a["bed_timed_runs"],
                 fmt(a["bed_cost_per_sim_s_per_1000"] / ref.get("bed_cost_per_sim_s_per_1000", float("nan")), 2),
                 fmt(a["bed_packing_fraction"], 4),
                 pct(a["bed_packing_fraction_rel_diff_pct"]), fmt(a["bed_packing_fraction_rel_spread_pct"], 2),
@@ -327,17 +352,17 @@ def write_markdown(out, agg, noise, scenes):
         L.append("")
     if "heap" in scenes:
         L += ["**Heap** (400 bodies inserted; cost per particle-step and per 1000 bodies use the "
-              "time-averaged body count, which falls as seeds leave the plate)", "",
-              "| variant | dt us | us / particle-step | s per sim. s per 1000 bodies | x ellipsoid cost "
+              "time-averaged body count, which falls as seeds leave the plate; columns as for the bed)", "",
+              "| variant | dt us | us / particle-step | s per sim. s per 1000 bodies (range, n) | x ellipsoid cost "
               "| angle of repose deg | diff % (spread) | on plate | lost | heap top mm | max overlap / r |",
               "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
         ref = next((a for a in agg if a["variant"] == REFERENCE), {})
         for a in agg:
             if not a.get("heap_runs"):
                 continue
-            L.append("| {} | {} | {} | {} | {} | {} | {} ({}) | {} | {} | {} | {} |".format(
+            L.append("| {} | {} | {} | {} ({}, {}) | {} | {} | {} ({}) | {} | {} | {} | {} |".format(
                 a["variant"], fmt(1e6 * a["heap_dt_s"]), fmt(a["heap_cost_per_particle_step_us"]),
-                fmt(a["heap_cost_per_sim_s_per_1000"]),
+                fmt(a["heap_cost_per_sim_s_per_1000"]), a["heap_cost_min_max"], a["heap_timed_runs"],
                 fmt(a["heap_cost_per_sim_s_per_1000"] / ref.get("heap_cost_per_sim_s_per_1000", float("nan")), 2),
                 fmt(a["heap_angle_of_repose_deg"], 3),
                 pct(a["heap_angle_of_repose_deg_rel_diff_pct"]),
@@ -360,6 +385,9 @@ def main():
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--scenes", nargs="+", default=["bed", "heap"], choices=list(SCENES))
     ap.add_argument("--variants", nargs="+", default=VARIANTS, choices=VARIANTS)
+    ap.add_argument("--timing-repeats", type=int, default=0,
+                    help="extra interleaved rounds of every variant with the first seed, "
+                         "used only for the cost medians (runs/<scene>_<variant>_s<seed>_t<r>)")
     ap.add_argument("--collect-only", action="store_true")
     ap.add_argument("--force", action="store_true", help="rerun runs that have a summary.json")
     args = ap.parse_args()
@@ -384,6 +412,16 @@ def main():
                         continue
                     log(f"{scene} {variant} seed {seed}")
                     rc = run_one(exe, inputs[(scene, variant)], d, seed, log)
+                    if rc != 0:
+                        log(f"  FAILED (rc {rc}), see {d}.log")
+        for rep in range(1, args.timing_repeats + 1):
+            for scene in args.scenes:
+                for variant in args.variants:
+                    d = out / "runs" / f"{scene}_{variant}_s{args.seeds[0]}_t{rep}"
+                    if (d / "summary.json").exists() and not args.force:
+                        continue
+                    log(f"{scene} {variant} seed {args.seeds[0]} timing repeat {rep}")
+                    rc = run_one(exe, inputs[(scene, variant)], d, args.seeds[0], log)
                     if rc != 0:
                         log(f"  FAILED (rc {rc}), see {d}.log")
     collect(out, args.scenes, args.variants, args.seeds)
