@@ -27,7 +27,7 @@ import csv
 import json
 import math
 import os
-import re
+import resource
 import subprocess
 import sys
 import time
@@ -88,14 +88,19 @@ def run_one(exe, inp, run_dir, seed, log):
     cmd = [str(exe), "run", str(inp), "--out", str(run_dir), "--quiet",
            "--set", f"simulation.seed={seed}"]
     load = os.getloadavg()[0]
+    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.monotonic()
     with open(run_dir.parent / (run_dir.name + ".log"), "w") as f:
         rc = subprocess.call(cmd, stdout=f, stderr=subprocess.STDOUT)
     dt = time.monotonic() - t0
+    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
     if run_dir.exists():
         (run_dir / "run_meta.json").write_text(json.dumps(
-            {"command": cmd, "rc": rc, "elapsed_s": dt, "loadavg_1min_at_start": load}, indent=1))
-    log(f"  rc={rc}  {dt:.1f} s  (load {load:.2f})  {' '.join(cmd)}")
+            {"command": cmd, "rc": rc, "elapsed_s": dt, "cpu_s": cpu,
+             "cpu_utilisation": cpu / dt if dt > 0 else float("nan"),
+             "loadavg_1min_at_start": load}, indent=1))
+    log(f"  rc={rc}  {dt:.1f} s  cpu {cpu / dt:.2f}  (load {load:.2f})  {' '.join(cmd)}")
     return rc
 
 
@@ -226,7 +231,9 @@ def collect(out, scenes, variants, seeds):
                 row = {"scene": scene, "variant": variant, "seed": seed}
                 meta = d / "run_meta.json"
                 if meta.exists() and meta.read_text():
-                    row["loadavg_1min_at_start"] = json.loads(meta.read_text())["loadavg_1min_at_start"]
+                    mj = json.loads(meta.read_text())
+                    row["loadavg_1min_at_start"] = mj["loadavg_1min_at_start"]
+                    row["cpu_utilisation"] = mj.get("cpu_utilisation", float("nan"))
                 row.update(cost(d))
                 row.update(bed_observables(d) if scene == "bed" else heap_observables(d))
                 rows.append(row)
@@ -237,7 +244,9 @@ def collect(out, scenes, variants, seeds):
                        "timing_repeat": int(d.name.rsplit("_t", 1)[1])}
                 meta = d / "run_meta.json"
                 if meta.exists() and meta.read_text():
-                    row["loadavg_1min_at_start"] = json.loads(meta.read_text())["loadavg_1min_at_start"]
+                    mj = json.loads(meta.read_text())
+                    row["loadavg_1min_at_start"] = mj["loadavg_1min_at_start"]
+                    row["cpu_utilisation"] = mj.get("cpu_utilisation", float("nan"))
                 row.update(cost(d))
                 row.update(bed_observables(d) if scene == "bed" else heap_observables(d))
                 rows.append(row)
@@ -270,6 +279,15 @@ def collect(out, scenes, variants, seeds):
                 a[f"{scene}_{k}"] = float(np.median([r[k] for r in allr]))
             cs = [r["cost_per_sim_s_per_1000"] for r in allr]
             a[f"{scene}_cost_min_max"] = f"{min(cs):.3g}-{max(cs):.3g}"
+            # cost relative to the ellipsoid run of the same round (a seed, or a
+            # timing repeat): the variants of one round ran back to back, so slow
+            # changes of the machine's load cancel; median over the rounds.
+            refall = [r for r in rows if r["scene"] == scene and r["variant"] == REFERENCE]
+            rnd = lambda r: (r["seed"], r.get("timing_repeat", 0))
+            refc = {rnd(r): r["cost_per_sim_s_per_1000"] for r in refall}
+            ratios = [r["cost_per_sim_s_per_1000"] / refc[rnd(r)] for r in allr if rnd(r) in refc]
+            a[f"{scene}_cost_ratio_to_ellipsoid"] = float(np.median(ratios)) if ratios else float("nan")
+            a[f"{scene}_cost_ratio_min_max"] = (f"{min(ratios):.3g}-{max(ratios):.3g}" if ratios else "-")
             # a timing repeat is the same serial run again: it must reproduce seed 1
             for r in allr:
                 if "timing_repeat" in r:
@@ -329,7 +347,7 @@ def write_markdown(out, agg, noise, scenes):
         L += ["**Vibrated bed** (600 bodies; costs: median over all timed runs (n in the last column); observables: mean of "
               "the 2 seeds; diff = relative difference to the ellipsoid, %; spread = |seed 1 - seed 2| "
               "relative to the ellipsoid mean, %)", "",
-              "| variant | dt us | us / particle-step | s per sim. s per 1000 bodies (range, n) | x ellipsoid cost "
+              "| variant | dt us | us / particle-step | s per sim. s per 1000 bodies (range, n) | x ellipsoid (per-round ratios: median (range)) "
               "| phi | diff % (spread) | H_top mm | phi(mean z) diff % (spread) | F_z mean N | "
               "F_z std N | std diff % (spread) | max overlap / r |",
               "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
@@ -340,7 +358,7 @@ def write_markdown(out, agg, noise, scenes):
             L.append("| {} | {} | {} | {} ({}, {}) | {} | {} | {} ({}) | {} | {} ({}) | {} | {} | {} ({}) | {} |".format(
                 a["variant"], fmt(1e6 * a["bed_dt_s"]), fmt(a["bed_cost_per_particle_step_us"]),
                 fmt(a["bed_cost_per_sim_s_per_1000"]), a["bed_cost_min_max"], a["bed_timed_runs"],
-                fmt(a["bed_cost_per_sim_s_per_1000"] / ref.get("bed_cost_per_sim_s_per_1000", float("nan")), 2),
+                "{} ({})".format(fmt(a["bed_cost_ratio_to_ellipsoid"], 3), a["bed_cost_ratio_min_max"]),
                 fmt(a["bed_packing_fraction"], 4),
                 pct(a["bed_packing_fraction_rel_diff_pct"]), fmt(a["bed_packing_fraction_rel_spread_pct"], 2),
                 fmt(a["bed_bed_height_top_mm"], 4),
@@ -353,7 +371,7 @@ def write_markdown(out, agg, noise, scenes):
     if "heap" in scenes:
         L += ["**Heap** (400 bodies inserted; cost per particle-step and per 1000 bodies use the "
               "time-averaged body count, which falls as seeds leave the plate; columns as for the bed)", "",
-              "| variant | dt us | us / particle-step | s per sim. s per 1000 bodies (range, n) | x ellipsoid cost "
+              "| variant | dt us | us / particle-step | s per sim. s per 1000 bodies (range, n) | x ellipsoid (per-round ratios: median (range)) "
               "| angle of repose deg | diff % (spread) | on plate | lost | heap top mm | max overlap / r |",
               "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
         ref = next((a for a in agg if a["variant"] == REFERENCE), {})
@@ -363,7 +381,7 @@ def write_markdown(out, agg, noise, scenes):
             L.append("| {} | {} | {} | {} ({}, {}) | {} | {} | {} ({}) | {} | {} | {} | {} |".format(
                 a["variant"], fmt(1e6 * a["heap_dt_s"]), fmt(a["heap_cost_per_particle_step_us"]),
                 fmt(a["heap_cost_per_sim_s_per_1000"]), a["heap_cost_min_max"], a["heap_timed_runs"],
-                fmt(a["heap_cost_per_sim_s_per_1000"] / ref.get("heap_cost_per_sim_s_per_1000", float("nan")), 2),
+                "{} ({})".format(fmt(a["heap_cost_ratio_to_ellipsoid"], 3), a["heap_cost_ratio_min_max"]),
                 fmt(a["heap_angle_of_repose_deg"], 3),
                 pct(a["heap_angle_of_repose_deg_rel_diff_pct"]),
                 fmt(a["heap_angle_of_repose_deg_rel_spread_pct"], 2),
