@@ -38,12 +38,15 @@ def main():
     fig, axs = plt.subplots(1, 2, figsize=(11, 4.6))
     for ax, (scene, obs, title) in zip(axs, panels):
         nf = noise.get(f"{scene}_{obs}")
+        ys = [nf or 0.1]
         for r in rows:
             c = r.get(f"{scene}_cost_per_sim_s_per_1000")
             e = r.get(f"{scene}_{obs}_rel_diff_pct")
             if not c or not e:
                 continue
             c, e = float(c), abs(float(e))
+            if r["variant"] != "ellipsoid":
+                ys.append(max(e, 1e-3))
             spread = float(r.get(f"{scene}_{obs}_rel_spread_pct") or 0)
             v = r["variant"]
             if v == "ellipsoid":
@@ -56,7 +59,7 @@ def main():
             ax.axhspan(1e-3, nf, color="0.85", zorder=0, label=f"noise floor {nf:.2f} %")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_ylim(bottom=max(0.05, 0.5 * (nf or 0.1)))
+        ax.set_ylim(bottom=0.5 * min(ys), top=2.0 * max(ys))
         ax.set_xlabel("cost: wall s per simulated s per 1000 bodies (1 rank)")
         ax.set_ylabel("|difference to ellipsoid| %")
         ax.set_title(title)
