@@ -344,7 +344,7 @@ def pct(v):
 def write_markdown(out, agg, noise, scenes):
     L = []
     if "bed" in scenes:
-        L += ["**Vibrated bed** (600 bodies; costs: median over all timed runs (n in the last column); observables: mean of "
+        L += ["**Vibrated bed** (600 bodies; costs: median over all timed runs (range and n in the cost column); observables: mean of "
               "the 2 seeds; diff = relative difference to the ellipsoid, %; spread = |seed 1 - seed 2| "
               "relative to the ellipsoid mean, %)", "",
               "| variant | dt us | us / particle-step | s per sim. s per 1000 bodies (range, n) | x ellipsoid (per-round ratios: median (range)) "
