@@ -30,8 +30,19 @@ void Simulation::pair_forces_ellipsoids() {
     const Vec3 d = p.x[a] - p.x[b];
     const double rsum = p.radius[a] + p.radius[b];
     EllipsoidContact c;
-    if (d.squaredNorm() < rsum * rsum)
-      c = ellipsoid_ellipsoid(entry_ellipsoid(p, a), entry_ellipsoid(p, b), &pair_warm_[k]);
+    if (d.squaredNorm() < rsum * rsum) {
+      const Ellipsoid ea = entry_ellipsoid(p, a), eb = entry_ellipsoid(p, b);
+      // Separating-axis certificate before the Newton solve: if the gap
+      // along the last normal (or the centre line) is positive the bodies
+      // are apart, exactly (any direction with s(n) > 0 proves it). Most
+      // listed pairs of a bed are neighbours, not contacts.
+      auto gap = [&](const Vec3& n) {
+        return n.dot(d) - ellipsoid_support(ea, n) - ellipsoid_support(eb, n);
+      };
+      const Vec3& w = pair_warm_[k];
+      const bool apart = (w.squaredNorm() > 0.25 && gap(w) > 0.0) || gap(d.normalized()) > 0.0;
+      if (!apart) c = ellipsoid_ellipsoid(ea, eb, &pair_warm_[k]);
+    }
     if (!c.touching || c.overlap <= 0.0) {
       if (pairs_.touching[k]) {
         pairs_.touching[k] = 0;
