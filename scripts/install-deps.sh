@@ -5,7 +5,7 @@ PKGS=(build-essential cmake git pkg-config ca-certificates
       libopenmpi-dev openmpi-bin petsc-dev libhdf5-openmpi-dev libeigen3-dev
       libvtk9-dev libgtest-dev libyaml-cpp-dev libcli11-dev libboost-math-dev
       nlohmann-json3-dev python3 python3-numpy python3-h5py python3-matplotlib
-      paraview xvfb xauth
+      paraview xvfb xauth procps
       clang libclang-rt-14-dev)  # libFuzzer harnesses (tests/fuzz, SEEDDEM_BUILD_FUZZERS)
 # xvfb, xauth: pvbatch renders through an X display; tests/e2e/paraview.sh
 # runs it under xvfb-run on a headless machine.

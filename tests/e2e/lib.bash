@@ -148,3 +148,21 @@ for k in sys.argv[2].split("."):
     v = v[k]
 print(v)' "$1" "$2"
 }
+
+# e2e_kill_run PID OUTDIR: SIGKILL an mpirun started with setsid (its process
+# group) AND every rank still writing to OUTDIR. Open MPI puts the local
+# ranks in process groups of their own, so killing mpirun's group leaves
+# them running as orphans (they kept writing checkpoints and snapshots:
+# a test reading OUTDIR then raced them). Waits until none is left.
+e2e_kill_run() {
+  local pid=$1 dir=$2
+  kill -KILL -- "-$pid" 2>/dev/null
+  pkill -KILL -f -- "--out $dir" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  for _ in $(seq 1 100); do
+    pgrep -f -- "--out $dir" >/dev/null || return 0
+    pkill -KILL -f -- "--out $dir" 2>/dev/null
+    sleep 0.1
+  done
+  echo "e2e_kill_run: processes writing to $dir survive SIGKILL" >&2
+}

@@ -195,8 +195,19 @@ if png:
     drawn = (np.abs(img - 255).sum(axis=1) > 30).mean()
     print("png", png, "drawn fraction %.3f" % drawn)
 EOF2
-if PYTHONPATH=$SITE timeout 300 "${RENDER[@]}" pvbatch "$WORK/ellipsoids.py" "$WORK/rice/series.pvd" \
-  $PNG >"$WORK/pv_rice.out" 2>&1; then
+# Under load pvbatch can reach the fresh Xvfb before it accepts clients
+# ("bad X server connection", seen once under ctest -j2): try up to 3 times.
+render_rice() {
+  local k
+  for k in 1 2 3; do
+    PYTHONPATH=$SITE timeout 300 "${RENDER[@]}" pvbatch "$WORK/ellipsoids.py" \
+      "$WORK/rice/series.pvd" $PNG >"$WORK/pv_rice.out" 2>&1 && return 0
+    grep -q "bad X server connection" "$WORK/pv_rice.out" || return 1
+    sleep 2
+  done
+  return 1
+}
+if render_rice; then
   line=$(grep '^ellipsoids' "$WORK/pv_rice.out")
   if echo "$line" | grep -q "^ellipsoids 500 " &&
     $PY -c "import sys; sys.exit(0 if float('$(echo "$line" | awk '{print $NF}')') < 0.02 else 1)" 2>/dev/null

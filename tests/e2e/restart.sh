@@ -118,8 +118,7 @@ for _ in $(seq 1 600); do  # until 3 checkpoints exist (up to 60 s)
   sleep 0.1
 done
 sleep 0.3
-kill -KILL -- "-$KPID" 2>/dev/null
-wait "$KPID" 2>/dev/null
+e2e_kill_run "$KPID" "$WORK/killed"
 if $PY - "$WORK/killed/checkpoints" <<'EOF2'
 import sys, os, h5py
 d = sys.argv[1]

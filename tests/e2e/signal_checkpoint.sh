@@ -135,8 +135,7 @@ setsid "${MPI[@]}" "$SEEDDEM" run "$SCENE" --quiet --out "$WORK/kill" >"$WORK/ki
 KPID=$!
 wait_for_checkpoints "$WORK/kill" 2
 sleep 0.5  # between two checkpoints
-kill -KILL -- "-$KPID" 2>/dev/null
-wait "$KPID" 2>/dev/null
+e2e_kill_run "$KPID" "$WORK/kill"
 last=$(ls "$WORK/kill/checkpoints" | grep '\.h5$' | sort | tail -1)
 if ck=$(checkpoint_ok "$WORK/kill/checkpoints/$last"); then
   e2e_pass "SIGKILL: the newest checkpoint $last is complete ($(ls "$WORK/kill/checkpoints" | grep -c '\.tmp$') .tmp left)"
@@ -150,12 +149,12 @@ if timeout 600 "${MPI[@]}" "$SEEDDEM" run "$SCENE" --quiet --out "$WORK/kill" --
   >"$WORK/kill2.out" 2>&1 && [ "$(json_get "$WORK/kill/summary.json" cost.steps)" = "$STEPS" ] &&
   [ "$(last_snapshot_step "$WORK/kill/results.h5")" = "$STEPS" ]; then
   lost=$((reached - ck))
-  # Bound: two intervals. One ctest -j2 run on a loaded machine lost 6280
-  # steps with a 3491-step interval (newest complete checkpoint 6982, last
-  # snapshot 13262, no .tmp left): not explained yet (see the issue note).
-  if [ "$lost" -le $((2 * CKSTEPS)) ]; then
+  # (Losses of 1.8 and 4.4 intervals seen earlier were orphaned ranks that
+  # survived the kill of mpirun's group and kept writing snapshots:
+  # e2e_kill_run kills them too.)
+  if [ "$lost" -le "$CKSTEPS" ]; then
     e2e_pass "SIGKILL: continued from step $ck to $STEPS; steps lost: $lost (+ < 1 snapshot interval), checkpoint interval $CKSTEPS"
-  else e2e_fail "SIGKILL: lost $lost steps, more than two checkpoint intervals of $CKSTEPS"; fi
+  else e2e_fail "SIGKILL: lost $lost steps, more than one checkpoint interval $CKSTEPS"; fi
 else
   e2e_fail "SIGKILL: the restart reaches the end" "$(tail -8 "$WORK/kill2.out")"
 fi
