@@ -20,27 +20,12 @@ const Mat kSeed{5e6, 0.3, 1200.0};
 const Mat kSteel{2e11, 0.3, 7800.0};
 const Vec3 kRice{2.85e-3, 1.55e-3, 1.35e-3};
 
-void add_ellipsoid_shape(Simulation& sim, const Vec3& axes) {
-  Shape s;
-  s.kind = ShapeKind::ellipsoid;
-  s.axes = axes;
-  s.bounding_radius = axes.maxCoeff();
-  s.volume = ellipsoid_volume(axes);
-  sim.shapes.shapes.push_back(s);
-}
+using test::add_ellipsoid_shape;
+using test::rayleigh;
 
 std::size_t add_ellipsoid(Simulation& sim, std::int64_t gid, const Vec3& x, const Quat& q,
                           const Vec3& v, const Vec3& omega = Vec3::Zero()) {
-  const Shape& s = sim.shapes.shapes[0];
-  const double m = kSeed.rho * s.volume;
-  const std::size_t i = sim.particles.add_body(gid, 0, 0, s.bounding_radius, m,
-                                               ellipsoid_principal_inertia(m, s.axes), x, q, v);
-  sim.particles.angmom[i] = angular_momentum(q, omega, sim.particles.inv_inertia_body[i]);
-  return i;
-}
-
-double rayleigh(double r, const Mat& m) {
-  return M_PI * r * std::sqrt(m.rho * 2 * (1 + m.nu) / m.E) / (0.1631 * m.nu + 0.8766);
+  return test::add_body(sim, gid, kSeed.rho, x, q, v, omega);
 }
 
 // Equal semi-axes: the ellipsoid path reproduces the sphere's oblique bounce

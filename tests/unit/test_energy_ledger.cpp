@@ -17,9 +17,7 @@ const Mat kSeed{5e6, 0.3, 1200.0};
 const Mat kSteel{2e11, 0.3, 7800.0};
 constexpr double kR = 2e-3;
 
-double rayleigh(double r, const Mat& m) {
-  return M_PI * r * std::sqrt(m.rho * 2 * (1 + m.nu) / m.E) / (0.1631 * m.nu + 0.8766);
-}
+using test::rayleigh;
 
 // Elastic, frictionless bounces under gravity: nothing dissipated, and the
 // balance error is the integrator's (it halves at least 3x with dt / 2).
@@ -71,7 +69,7 @@ TEST(EnergyLedger, DampedBouncesDissipateWhatTheyLoseToFirstOrder) {
         "[measured] damped bounces dt %s: lost %.5e J, dissipated %.5e J, error %.2e J "
         "(relative %.2e)\n",
         level ? "0.05 T_R" : "0.1 T_R", lost, b.dissipated, b.error, b.relative_error);
-    EXPECT_LT(b.kinetic, 1e-3 * lost);  // it came to rest
+    EXPECT_LT(b.kinetic, 1e-3 * lost);                             // it came to rest
     EXPECT_NEAR(b.dissipated / lost, 1.0, level ? 2.5e-2 : 5e-2);  // measured 1.032, 1.016
     rel[level] = b.relative_error;
   }

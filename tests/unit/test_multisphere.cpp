@@ -33,30 +33,14 @@ constexpr int kTriaxialK = 18;
 // (measured every 0.25 s). 3 s leaves a margin.
 constexpr double kTriaxialRestTime = 3.0;  // s
 
-Shape clump_shape(const Vec3& axes, int k, ClumpMethod method = ClumpMethod::chain) {
-  const ClumpTemplate t = fill_ellipsoid(axes, k, method);
-  Shape s;
-  s.kind = ShapeKind::multisphere;
-  s.axes = axes;
-  s.spheres = t.spheres;
-  s.bounding_radius = t.bounding_radius;
-  s.volume = ellipsoid_volume(axes);
-  return s;
-}
+using test::clump_shape;
 
 void add_clump(Simulation& sim, std::int64_t gid, const Vec3& x, const Quat& q, const Vec3& v,
                const Vec3& omega = Vec3::Zero(), int shape = 0) {
-  const Shape& s = sim.shapes.shapes[shape];
-  const double m = kSeed.rho * s.volume;
-  const Vec3 inertia = ellipsoid_principal_inertia(m, s.axes);
-  const std::size_t i =
-      sim.particles.add_body(gid, 0, shape, s.bounding_radius, m, inertia, x, q, v);
-  sim.particles.angmom[i] = angular_momentum(q, omega, sim.particles.inv_inertia_body[i]);
+  test::add_body(sim, gid, kSeed.rho, x, q, v, omega, shape);
 }
 
-double rayleigh(double r, const Mat& m) {
-  return M_PI * r * std::sqrt(m.rho * 2 * (1 + m.nu) / m.E) / (0.1631 * m.nu + 0.8766);
-}
+using test::rayleigh;
 
 // A one-sphere clump of a sphere is the sphere: same bounce on a plane, to
 // round-off (the rigid-body path with zero spin integrates the same numbers).
