@@ -12,6 +12,7 @@
 
 #include "engine/simulation.hpp"
 #include "io/hdf5_output.hpp"
+#include "mpi_test_util.hpp"
 
 namespace seeddem {
 namespace {
@@ -78,26 +79,11 @@ RunInfo info_of(const Simulation& sim, int ranks) {
 
 // gid -> (x, v) of every particle, on every rank.
 std::map<std::int64_t, std::pair<Vec3, Vec3>> gather(const Simulation& s, MPI_Comm comm) {
-  int size = 1;
-  MPI_Comm_size(comm, &size);
-  std::vector<double> mine;
-  for (std::size_t i = 0; i < s.particles.n_local; ++i) {
-    mine.push_back(static_cast<double>(s.particles.gid[i]));
-    for (int d = 0; d < 3; ++d) mine.push_back(s.particles.x[i][d]);
-    for (int d = 0; d < 3; ++d) mine.push_back(s.particles.v[i][d]);
-  }
-  int n = static_cast<int>(mine.size());
-  std::vector<int> counts(size), disp(size);
-  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
-  int tot = 0;
-  for (int r = 0; r < size; ++r) disp[r] = tot, tot += counts[r];
-  std::vector<double> all(tot);
-  MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), disp.data(), MPI_DOUBLE,
-                 comm);
+  const auto raw = test::gather_owned<6>(s, comm, [&](std::size_t i, std::array<double, 6>& v) {
+    for (int d = 0; d < 3; ++d) v[d] = s.particles.x[i][d], v[3 + d] = s.particles.v[i][d];
+  });
   std::map<std::int64_t, std::pair<Vec3, Vec3>> out;
-  for (int k = 0; k + 6 < tot; k += 7)
-    out[static_cast<std::int64_t>(all[k])] = {Vec3(all[k + 1], all[k + 2], all[k + 3]),
-                                              Vec3(all[k + 4], all[k + 5], all[k + 6])};
+  for (const auto& [id, v] : raw) out[id] = {Vec3(v[0], v[1], v[2]), Vec3(v[3], v[4], v[5])};
   return out;
 }
 

@@ -16,6 +16,7 @@
 #include "core/rigid_body.hpp"
 #include "engine/simulation.hpp"
 #include "io/hdf5_output.hpp"
+#include "mpi_test_util.hpp"
 
 namespace seeddem {
 namespace {
@@ -81,13 +82,14 @@ std::unique_ptr<Simulation> clump_bed(MPI_Comm comm, int sort_interval) {
       for (int j = 0; j < 6 && id < kBodies; ++j)
         for (int i = 0; i < 9 && id < kBodies; ++i, ++id) {
           // Deterministic "random" orientation and spin from the id.
-          const Quat q = Quat(Eigen::AngleAxisd(0.7 * id, Vec3(1, 0.3 * (id % 5), 0.1 * (id % 3))
-                                                              .normalized()))
+          const Quat q = Quat(Eigen::AngleAxisd(
+                                  0.7 * id, Vec3(1, 0.3 * (id % 5), 0.1 * (id % 3)).normalized()))
                              .normalized();
-          const std::size_t b = sim->particles.add_body(
-              id, 0, 0, a, m, inertia,
-              Vec3(-0.024 + 0.006 * i + 1e-5 * (id % 7), -0.015 + 0.006 * j, a + 0.0003 + 0.006 * k),
-              q, Vec3(0, 0, -0.4));
+          const std::size_t b =
+              sim->particles.add_body(id, 0, 0, a, m, inertia,
+                                      Vec3(-0.024 + 0.006 * i + 1e-5 * (id % 7), -0.015 + 0.006 * j,
+                                           a + 0.0003 + 0.006 * k),
+                                      q, Vec3(0, 0, -0.4));
           sim->particles.angmom[b] =
               angular_momentum(q, Vec3(3.0 * (id % 3 - 1), 2.0 * (id % 5 - 2), 5.0),
                                sim->particles.inv_inertia_body[b]);
@@ -116,29 +118,17 @@ struct BodyState {
 
 // gid -> (x, q) of every body, on every rank.
 std::map<std::int64_t, BodyState> gather(const Simulation& s, MPI_Comm comm) {
-  int size = 1;
-  MPI_Comm_size(comm, &size);
   const Particles& p = s.particles;
-  std::vector<double> mine;
-  for (std::size_t i = 0; i < p.n_local; ++i) {
-    mine.push_back(static_cast<double>(p.gid[i]));
-    for (int d = 0; d < 3; ++d) mine.push_back(p.x[i][d]);
-    for (int d = 0; d < 4; ++d) mine.push_back(p.q[i].coeffs()[d]);
-  }
-  int n = static_cast<int>(mine.size());
-  std::vector<int> counts(size), disp(size);
-  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
-  int tot = 0;
-  for (int r = 0; r < size; ++r) disp[r] = tot, tot += counts[r];
-  std::vector<double> all(tot);
-  MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), disp.data(), MPI_DOUBLE,
-                 comm);
+  const auto raw = test::gather_owned<7>(s, comm, [&](std::size_t i, std::array<double, 7>& v) {
+    for (int d = 0; d < 3; ++d) v[d] = p.x[i][d];
+    for (int d = 0; d < 4; ++d) v[3 + d] = p.q[i].coeffs()[d];
+  });
   std::map<std::int64_t, BodyState> out;
-  for (int k = 0; k + 7 < tot; k += 8) {
+  for (const auto& [id, v] : raw) {
     BodyState b;
-    b.x = Vec3(all[k + 1], all[k + 2], all[k + 3]);
-    b.q.coeffs() << all[k + 4], all[k + 5], all[k + 6], all[k + 7];
-    out[static_cast<std::int64_t>(all[k])] = b;
+    b.x = Vec3(v[0], v[1], v[2]);
+    b.q.coeffs() << v[3], v[4], v[5], v[6];
+    out[id] = b;
   }
   return out;
 }
@@ -276,9 +266,10 @@ TEST_F(ClumpRestart, OneRankContinuesACheckpointOfManyAndKeepsEveryBody) {
     sim->run(kContinue);
     count = sim->global_count();
     std::tie(gaps[0], gaps[1]) = max_gaps(end_short, gather(*sim, MPI_COMM_SELF));
-    std::printf("[measured] clumps, 1 rank from a %d-rank checkpoint after %d steps: %.3e m, "
-                "%.3e rad\n",
-                size, kContinue, gaps[0], gaps[1]);
+    std::printf(
+        "[measured] clumps, 1 rank from a %d-rank checkpoint after %d steps: %.3e m, "
+        "%.3e rad\n",
+        size, kContinue, gaps[0], gaps[1]);
   }
   MPI_Bcast(gaps, 2, MPI_DOUBLE, 0, MPI_COMM_WORLD);
   MPI_Bcast(&count, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);

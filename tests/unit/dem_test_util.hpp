@@ -89,4 +89,15 @@ inline std::size_t add_body(Simulation& sim, std::int64_t gid, double rho, const
   return i;
 }
 
+// Total linear momentum P and angular momentum about the origin L (orbital
+// + the bodies' own) of the owned rigid bodies.
+inline void body_momenta(const Particles& p, Vec3& P, Vec3& L) {
+  P.setZero();
+  L.setZero();
+  for (std::size_t i = 0; i < p.n_local; ++i) {
+    P += p.mass[i] * p.v[i];
+    L += p.x[i].cross(p.mass[i] * p.v[i]) + p.angmom[i];
+  }
+}
+
 }  // namespace seeddem::test

@@ -94,15 +94,7 @@ TEST(Multisphere, ClumpCollisionsConserveMomentum) {
       add_clump(*sim, gid++, x, q, v, 50 * Vec3(u(rng), u(rng), u(rng)));
     }
   sim->setup();
-  auto momenta = [&](Vec3& P, Vec3& L) {
-    P.setZero();
-    L.setZero();
-    const Particles& p = sim->particles;
-    for (std::size_t i = 0; i < p.n_local; ++i) {
-      P += p.mass[i] * p.v[i];
-      L += p.x[i].cross(p.mass[i] * p.v[i]) + p.angmom[i];
-    }
-  };
+  auto momenta = [&](Vec3& P, Vec3& L) { test::body_momenta(sim->particles, P, L); };
   Vec3 P0, L0, P, L;
   momenta(P0, L0);
   const double E0 = sim->kinetic_energy();
