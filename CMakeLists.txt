@@ -14,17 +14,34 @@ option(SEEDDEM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SEEDDEM_BUILD_FUZZERS "Build the libFuzzer harnesses of tests/fuzz (needs clang++ with -fsanitize=fuzzer)" OFF)
 option(SEEDDEM_BUILD_BENCHMARKS "Build scaling/ (peer driver; micro-benchmarks if Google Benchmark is installed)" ON)
 
-set(SEEDDEM_ARCH "" CACHE STRING
-    "Target CPU for -march (e.g. native, x86-64-v3); empty: the compiler's generic default")
+set(SEEDDEM_ARCH "auto" CACHE STRING
+    "Target CPU for -march (e.g. native, x86-64-v3); auto: x86-64-v3 if the building CPU has it; empty: the compiler's generic default")
+if(SEEDDEM_ARCH STREQUAL "auto")
+  # The build machine is the machine that runs (a workstation, or a cluster
+  # node building for its partition): use AVX2 when this CPU has it. A binary
+  # for other CPUs: -DSEEDDEM_ARCH= (generic) or an explicit -march name.
+  set(_v3_probe "${CMAKE_BINARY_DIR}/cpu_probe/has_x86_64_v3.cpp")
+  file(WRITE "${_v3_probe}"
+       "int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"x86-64-v3\") ? 0 : 1; }\n")
+  try_run(_v3_run _v3_compiled "${CMAKE_BINARY_DIR}/cpu_probe" "${_v3_probe}")
+  if(_v3_compiled AND _v3_run EQUAL 0)
+    set(_seeddem_march "x86-64-v3")
+  else()
+    set(_seeddem_march "")
+  endif()
+  message(STATUS "SeedDEM: SEEDDEM_ARCH=auto -> '${_seeddem_march}'")
+else()
+  set(_seeddem_march "${SEEDDEM_ARCH}")
+endif()
 
 add_compile_options(-Wall -Wextra)
-if(SEEDDEM_ARCH)
+if(_seeddem_march)
   # Wider instructions only: -ffp-contract=off keeps the compiler from fusing
   # a*b+c into an FMA, so every floating-point result is bitwise that of the
   # generic build (checked with seeddem_peer_bench's state_hash). The binary
   # then runs only on CPUs with that instruction set (valgrind 3.19 cannot
   # run AVX-512 code: use x86-64-v3 for callgrind profiles).
-  add_compile_options(-march=${SEEDDEM_ARCH} -ffp-contract=off)
+  add_compile_options(-march=${_seeddem_march} -ffp-contract=off)
 endif()
 if(SEEDDEM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)

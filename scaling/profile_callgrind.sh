@@ -13,18 +13,8 @@
 # a change to the physics of settling).
 set -euo pipefail
 BUILD=build N=40000 E=5e6 STEPS=800 OUT=callgrind-out
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --build) BUILD=$2; shift 2 ;;
-    --n) N=$2; shift 2 ;;
-    --E) E=$2; shift 2 ;;
-    --steps) STEPS=$2; shift 2 ;;
-    --out) OUT=$2; shift 2 ;;
-    *) echo "profile_callgrind: unknown option $1" >&2; exit 2 ;;
-  esac
-done
-EXE=$(realpath "$BUILD")/scaling/seeddem_peer_bench
-[ -x "$EXE" ] || { echo "profile_callgrind: $EXE not found" >&2; exit 1; }
+source "$(dirname "$0")/common/profile_args.bash"
+profile_args profile_callgrind --steps STEPS "$@"
 command -v valgrind >/dev/null || { echo "profile_callgrind: valgrind missing (apt-get install valgrind)" >&2; exit 1; }
 mkdir -p "$OUT"
 OUT=$(realpath "$OUT")

@@ -9,18 +9,8 @@
 #   scaling/profile_step.sh --build BUILD [--n 5000] [--E 375e6] [--cycles 1] [--out DIR]
 set -euo pipefail
 BUILD=build N=5000 E=375e6 CYCLES=1 OUT=profile-out
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --build) BUILD=$2; shift 2 ;;
-    --n) N=$2; shift 2 ;;
-    --E) E=$2; shift 2 ;;
-    --cycles) CYCLES=$2; shift 2 ;;
-    --out) OUT=$2; shift 2 ;;
-    *) echo "profile_step: unknown option $1" >&2; exit 2 ;;
-  esac
-done
-EXE=$(realpath "$BUILD")/scaling/seeddem_peer_bench
-[ -x "$EXE" ] || { echo "profile_step: $EXE not found" >&2; exit 1; }
+source "$(dirname "$0")/common/profile_args.bash"
+profile_args profile_step --cycles CYCLES "$@"
 command -v perf >/dev/null || { echo "profile_step: perf missing (apt-get install linux-perf)" >&2; exit 1; }
 mkdir -p "$OUT"
 OUT=$(realpath "$OUT")

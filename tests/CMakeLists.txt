@@ -24,6 +24,8 @@ if(MPI_SRCS)
   target_sources(seeddem_mpi_tests PRIVATE ${CMAKE_SOURCE_DIR}/src/app/run_output.cpp)
   target_link_libraries(seeddem_mpi_tests PRIVATE seeddem_scenes seeddem_io seeddem_engine
                         GTest::gtest)
+  target_compile_definitions(seeddem_mpi_tests PRIVATE
+    SEEDDEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   # 3 ranks on 2 cores is oversubscribed (slow): the long statistical run
   # is done on 2 ranks only.
   foreach(np 2 3)

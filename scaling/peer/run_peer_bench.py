@@ -82,10 +82,10 @@ def mpirun(np_):
     return ["mpirun", "-np", str(np_), "--bind-to", "core"]
 
 
-def run_seeddem(exe, cell_dir, run_dir, n, E, cycles, np_):
+def run_seeddem(exe, cell_dir, run_dir, n, E, cycles, np_, extra=()):
     out = run_dir / "seeddem.json"
     cmd = mpirun(np_) + [str(exe), "--n", str(n), "--E", repr(E), "--cycles", str(cycles),
-                         "--json", str(out)]
+                         "--json", str(out)] + list(extra)
     with open(run_dir / "seeddem.log", "w") as log:
         subprocess.run(cmd, check=True, stdout=log, stderr=subprocess.STDOUT, cwd=cell_dir)
     r = json.loads(out.read_text())
@@ -170,6 +170,9 @@ def main():
                     help="comma list of N:E, e.g. 5000:375e6,40000:5e6 (default: the matrix)")
     ap.add_argument("--from-csv", default=None,
                     help="only print the summary of earlier runs' peer_runs.csv (comma list)")
+    ap.add_argument("--variant", action="append", default=[], metavar="LABEL=BUILD[:ARGS]",
+                    help="a further SeedDEM variant run in turn with the others (e.g. "
+                         "v3=build-v3 or ovl=build:--overlap-halo); repeatable")
     a = ap.parse_args()
     if a.from_csv:
         return summarise_csv([Path(p).resolve() for p in a.from_csv.split(",")])
@@ -177,6 +180,16 @@ def main():
     exe = Path(a.build).resolve() / "scaling" / "seeddem_peer_bench"
     if not exe.exists():
         sys.exit(f"run_peer_bench: {exe} not found (build with -DSEEDDEM_BUILD_BENCHMARKS=ON)")
+    # SeedDEM variants: (code name, executable, extra arguments), all run in
+    # turn with LIGGGHTS so that each gets its own paired ratio.
+    variants = [("seeddem", exe, [])]
+    for v in a.variant:
+        label, _, rest = v.partition("=")
+        bdir, _, extra = rest.partition(":")
+        vexe = Path(bdir).resolve() / "scaling" / "seeddem_peer_bench"
+        if not label or not vexe.exists():
+            sys.exit(f"run_peer_bench: bad --variant {v!r} ({vexe} not found?)")
+        variants.append((f"seeddem-{label}", vexe, extra.split()))
     if not shutil.which("liggghts"):
         sys.exit("run_peer_bench: liggghts not on PATH: run scaling/peer/install-peers.sh")
     if os.geteuid() == 0:
@@ -223,13 +236,13 @@ def main():
         p = json.loads((cell_dir / "params.json").read_text())
         for rep in range(repeats_of[(n, E)]):
             for np_ in ranks:
-                for code in ("seeddem", "liggghts"):
+                for code, vexe, extra in variants + [("liggghts", None, None)]:
                     run_dir = cell_dir / f"{code}_np{np_}_r{rep}"
                     run_dir.mkdir(exist_ok=True)
                     load = loadavg()
                     t, cpu0 = time.time(), children_cpu_s()
-                    if code == "seeddem":
-                        r = run_seeddem(exe, cell_dir, run_dir, n, E, cycles, np_)
+                    if vexe is not None:
+                        r = run_seeddem(vexe, cell_dir, run_dir, n, E, cycles, np_, extra)
                     else:
                         r = run_liggghts(p, cell_dir, run_dir, np_)
                     # CPU time of the whole run (all ranks) over ranks x elapsed:
@@ -240,7 +253,7 @@ def main():
                     r.update(code=code, n=n, E_Pa=E, ranks=np_, repeat=rep, cycles=cycles,
                              load_before=load, cpu_utilisation=cpu_util)
                     rows.append(r)
-                    print(f"  N={n:6d} E={E/1e6:5.0f} MPa np={np_} rep={rep} {code:8s} "
+                    print(f"  N={n:6d} E={E/1e6:5.0f} MPa np={np_} rep={rep} {code:12s} "
                           f"{r['particle_steps_per_s']:.3e} p-steps/s  window {r['wall_s']:.1f} s"
                           f"  z={r['settled_mean_z_m']*1e3:.2f} mm"
                           f"  KE={r['mean_ke_per_particle_J']:.3e} J"
@@ -281,6 +294,8 @@ def summarise_csv(paths):
 
 def summarise(rows, cells, ranks, out):
     raw_csv = out / "peer_runs.csv"
+    # "seeddem" first, then the variants in the order they ran.
+    codes = list(dict.fromkeys(r["code"] for r in rows if r["code"] != "liggghts"))
 
     def sel(code, n, E, np_=None):
         return [r for r in rows if r["code"] == code and r["n"] == n and r["E_Pa"] == E
@@ -290,89 +305,95 @@ def summarise(rows, cells, ranks, out):
     print()
     print(f"load average at end {loadavg():.2f}")
     print()
-    print("| N | E [MPa] | ranks | cycles | SeedDEM p-steps/s (min-max) | LIGGGHTS p-steps/s "
-          "(min-max) | ratio SeedDEM/LIGGGHTS | CPU util. S / L | per CPU-s S / L |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| N | E [MPa] | ranks | cycles | SeedDEM variant | SeedDEM p-steps/s (min-max) | "
+          "LIGGGHTS p-steps/s (min-max) | ratio SeedDEM/LIGGGHTS | CPU util. S / L | "
+          "per CPU-s S / L |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     physics_ok = {}
     for n, E in cells:
-        ok = True
-        notes = []
-        for key, bound in BOUNDS.items():
-            s = med([r[key] for r in sel("seeddem", n, E)])
-            g = med([r[key] for r in sel("liggghts", n, E)])
-            rel = abs(s - g) / max(abs(g), 1e-300)
-            if not rel <= bound:
-                ok = False
-                notes.append(f"{key}: SeedDEM {s:.4g} vs LIGGGHTS {g:.4g} "
-                             f"(|diff| {100*rel:.1f} % > {100*bound:.0f} %)")
-        physics_ok[(n, E)] = (ok, notes)
-        for np_ in ranks:
-            S, L = sel("seeddem", n, E, np_), sel("liggghts", n, E, np_)
-            ps = [r["particle_steps_per_s"] for r in S]
-            pl = [r["particle_steps_per_s"] for r in L]
-            pairs = [a["particle_steps_per_s"] / b["particle_steps_per_s"]
-                     for a in S for b in L if a["repeat"] == b["repeat"]]
-            ratio = med(pairs) if ok else float("nan")
-            summary.append({"n": n, "E_Pa": E, "ranks": np_, "cycles": CYCLES.get((n, E), 3),
-                            "seeddem_psps": med(ps), "liggghts_psps": med(pl),
-                            "ratio": ratio, "physics_ok": ok})
-            rtxt = f"{ratio:.2f}" if ok else "NONE: physics disagrees"
-            cu_s = med([r["cpu_utilisation"] for r in S])
-            cu_l = med([r["cpu_utilisation"] for r in L])
-            # On one rank, throughput per CPU-second estimates the idle-machine
-            # figure on a shared machine; on 2 ranks spinning MPI waits burn CPU
-            # too, so no such estimate is made.
-            if np_ == 1:
-                pc_s = med([r["particle_steps_per_s"] / r["cpu_utilisation"] for r in S])
-                pc_l = med([r["particle_steps_per_s"] / r["cpu_utilisation"] for r in L])
-                pc = f"{pc_s:.2e} / {pc_l:.2e}"
-                summary[-1].update(seeddem_per_cpu_s=pc_s, liggghts_per_cpu_s=pc_l)
-            else:
-                pc = "-"
-            summary[-1].update(cpu_util_seeddem=cu_s, cpu_util_liggghts=cu_l)
-            print(f"| {n} | {E/1e6:.0f} | {np_} | {CYCLES.get((n, E), 3)} | {med(ps):.3e} "
-                  f"({span(ps)}) | {med(pl):.3e} ({span(pl)}) | {rtxt} | {cu_s:.2f} / {cu_l:.2f}"
-                  f" | {pc} |")
+        for code in codes:
+            ok = True
+            notes = []
+            for key, bound in BOUNDS.items():
+                s = med([r[key] for r in sel(code, n, E)])
+                g = med([r[key] for r in sel("liggghts", n, E)])
+                rel = abs(s - g) / max(abs(g), 1e-300)
+                if not rel <= bound:
+                    ok = False
+                    notes.append(f"{key}: {code} {s:.4g} vs LIGGGHTS {g:.4g} "
+                                 f"(|diff| {100*rel:.1f} % > {100*bound:.0f} %)")
+            physics_ok[(n, E, code)] = (ok, notes)
+            for np_ in ranks:
+                S, L = sel(code, n, E, np_), sel("liggghts", n, E, np_)
+                ps = [r["particle_steps_per_s"] for r in S]
+                pl = [r["particle_steps_per_s"] for r in L]
+                pairs = [a["particle_steps_per_s"] / b["particle_steps_per_s"]
+                         for a in S for b in L if a["repeat"] == b["repeat"]]
+                ratio = med(pairs) if ok else float("nan")
+                summary.append({"n": n, "E_Pa": E, "ranks": np_, "variant": code,
+                                "cycles": CYCLES.get((n, E), 3), "seeddem_psps": med(ps),
+                                "liggghts_psps": med(pl), "ratio": ratio, "physics_ok": ok})
+                rtxt = f"{ratio:.2f}" if ok else "NONE: physics disagrees"
+                cu_s = med([r["cpu_utilisation"] for r in S])
+                cu_l = med([r["cpu_utilisation"] for r in L])
+                # On one rank, throughput per CPU-second estimates the idle-machine
+                # figure on a shared machine; on 2 ranks spinning MPI waits burn CPU
+                # too, so no such estimate is made.
+                if np_ == 1 and S and L:
+                    pc_s = med([r["particle_steps_per_s"] / r["cpu_utilisation"] for r in S])
+                    pc_l = med([r["particle_steps_per_s"] / r["cpu_utilisation"] for r in L])
+                    pc = f"{pc_s:.2e} / {pc_l:.2e}"
+                    summary[-1].update(seeddem_per_cpu_s=pc_s, liggghts_per_cpu_s=pc_l)
+                else:
+                    pc = "-"
+                summary[-1].update(cpu_util_seeddem=cu_s, cpu_util_liggghts=cu_l)
+                print(f"| {n} | {E/1e6:.0f} | {np_} | {CYCLES.get((n, E), 3)} | {code} | "
+                      f"{med(ps):.3e} ({span(ps)}) | {med(pl):.3e} ({span(pl)}) | {rtxt} | "
+                      f"{cu_s:.2f} / {cu_l:.2f} | {pc} |")
 
     if 1 in ranks and 2 in ranks:
         print()
         print("Strong-scaling efficiency T1 / (2 T2) (medians):")
-        print("| N | E [MPa] | SeedDEM | LIGGGHTS |")
-        print("|---|---|---|---|")
+        print("| N | E [MPa] | " + " | ".join(codes) + " | LIGGGHTS |")
+        print("|---|---|" + "---|" * (len(codes) + 1))
         for n, E in cells:
             eff = {}
-            for code in ("seeddem", "liggghts"):
+            for code in codes + ["liggghts"]:
                 p1 = med([r["particle_steps_per_s"] for r in sel(code, n, E, 1)])
                 p2 = med([r["particle_steps_per_s"] for r in sel(code, n, E, 2)])
                 eff[code] = p2 / (2 * p1)
             for s in summary:
                 if s["n"] == n and s["E_Pa"] == E:
-                    s["eff_seeddem"], s["eff_liggghts"] = eff["seeddem"], eff["liggghts"]
-            print(f"| {n} | {E/1e6:.0f} | {eff['seeddem']:.2f} | {eff['liggghts']:.2f} |")
+                    s["eff_seeddem"], s["eff_liggghts"] = eff[s["variant"]], eff["liggghts"]
+            print(f"| {n} | {E/1e6:.0f} | " + " | ".join(f"{eff[c]:.2f}" for c in codes)
+                  + f" | {eff['liggghts']:.2f} |")
 
     print()
     print("Physics (medians over all runs of a cell; bounds: " +
           ", ".join(f"{OBS_LABEL[k]} {100*b:.0f} %" for k, b in BOUNDS.items()) + "):")
-    print("| N | E [MPa] | " + " | ".join(f"{OBS_LABEL[k]} SeedDEM / LIGGGHTS" for k in BOUNDS)
-          + " | agree |")
-    print("|---|---|" + "---|" * len(BOUNDS) + "---|")
+    print("| N | E [MPa] | SeedDEM variant | " +
+          " | ".join(f"{OBS_LABEL[k]} SeedDEM / LIGGGHTS" for k in BOUNDS) + " | agree |")
+    print("|---|---|---|" + "---|" * len(BOUNDS) + "---|")
     for n, E in cells:
-        cols = []
-        for key in BOUNDS:
-            s = med([r[key] for r in sel("seeddem", n, E)]) * OBS_SCALE[key]
-            g = med([r[key] for r in sel("liggghts", n, E)]) * OBS_SCALE[key]
-            cols.append(f"{s:.4g} / {g:.4g}")
-        ok, notes = physics_ok[(n, E)]
-        print(f"| {n} | {E/1e6:.0f} | " + " | ".join(cols) + f" | {'yes' if ok else 'NO'} |")
-    for (n, E), (ok, notes) in physics_ok.items():
+        for code in codes:
+            cols = []
+            for key in BOUNDS:
+                s = med([r[key] for r in sel(code, n, E)]) * OBS_SCALE[key]
+                g = med([r[key] for r in sel("liggghts", n, E)]) * OBS_SCALE[key]
+                cols.append(f"{s:.4g} / {g:.4g}")
+            ok, notes = physics_ok[(n, E, code)]
+            print(f"| {n} | {E/1e6:.0f} | {code} | " + " | ".join(cols) +
+                  f" | {'yes' if ok else 'NO'} |")
+    for (n, E, code), (ok, notes) in physics_ok.items():
         if not ok:
             bar = "!" * 78
-            print(f"\n{bar}\n!!! PHYSICS DISAGREES for N={n}, E={E/1e6:.0f} MPa: no speed ratio "
-                  f"reported\n" + "\n".join(f"!!!   {x}" for x in notes) + f"\n{bar}")
+            print(f"\n{bar}\n!!! PHYSICS DISAGREES for N={n}, E={E/1e6:.0f} MPa ({code}): no "
+                  f"speed ratio reported\n" + "\n".join(f"!!!   {x}" for x in notes) +
+                  f"\n{bar}")
 
     with open(out / "peer_summary.csv", "w", newline="") as f:
-        keys = ["n", "E_Pa", "ranks", "cycles", "seeddem_psps", "liggghts_psps", "ratio",
-                "physics_ok", "eff_seeddem", "eff_liggghts", "cpu_util_seeddem",
+        keys = ["n", "E_Pa", "ranks", "variant", "cycles", "seeddem_psps", "liggghts_psps",
+                "ratio", "physics_ok", "eff_seeddem", "eff_liggghts", "cpu_util_seeddem",
                 "cpu_util_liggghts", "seeddem_per_cpu_s", "liggghts_per_cpu_s"]
         w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
         w.writeheader()

@@ -100,35 +100,34 @@ else
   e2e_fail "SIGTERM: the restart exits 0" "$(tail -8 "$WORK/term2.out")"
 fi
 
-# --- SIGTERM to the ranks themselves (what a batch scheduler does) --------------
-"${MPI[@]}" "$SEEDDEM" run "$SCENE" --quiet --out "$WORK/rterm" >"$WORK/rterm.out" 2>&1 &
-MPID=$!
-wait_for_checkpoints "$WORK/rterm" 1
-kill -TERM $(pgrep -P "$MPID")
-wait "$MPID"
-code=$?
-last=$(ls "$WORK/rterm/checkpoints" | grep '\.h5$' | sort | tail -1)
-if [ "$code" -eq 143 ] && ck=$(checkpoint_ok "$WORK/rterm/checkpoints/$last") &&
-  grep -q "stopped by signal 15 (SIGTERM) at step $ck " "$WORK/rterm.out"; then
-  e2e_pass "SIGTERM to both ranks: mpirun exits 143, checkpoint at the stop step $ck"
-else
-  e2e_fail "SIGTERM to both ranks: exit $code, want 143" "$(tail -5 "$WORK/rterm.out")"
-fi
+# signal_stop LABEL DIR SIGNAL CODE SIGNUM PIDS-COMMAND RUN-COMMAND...: start the run in the
+# background, wait for its first checkpoint, send SIGNAL to the pids printed by PIDS-COMMAND
+# (given the run's pid), and expect exit CODE and a checkpoint at the step of the stop.
+signal_stop() {
+  local label=$1 dir=$2 sig=$3 want=$4 num=$5 pids=$6
+  shift 6
+  "$@" --out "$dir" >"$dir.out" 2>&1 &
+  local rpid=$! code last ck
+  wait_for_checkpoints "$dir" 1
+  kill -"$sig" $($pids "$rpid")
+  wait "$rpid"
+  code=$?
+  last=$(ls "$dir/checkpoints" | grep '\.h5$' | sort | tail -1)
+  if [ "$code" -eq "$want" ] && ck=$(checkpoint_ok "$dir/checkpoints/$last") &&
+    grep -q "stopped by signal $num (SIG$sig) at step $ck " "$dir.out"; then
+    e2e_pass "$label: exit $want, checkpoint at the stop step $ck"
+  else
+    e2e_fail "$label: exit $code, want $want" "$(tail -5 "$dir.out")"
+  fi
+}
+children() { pgrep -P "$1"; }
+itself() { echo "$1"; }
 
+# --- SIGTERM to the ranks themselves (what a batch scheduler does) --------------
+signal_stop "SIGTERM to both ranks (mpirun)" "$WORK/rterm" TERM 143 15 children \
+  "${MPI[@]}" "$SEEDDEM" run "$SCENE" --quiet
 # --- SIGINT to a 1-rank run ------------------------------------------------------
-"$SEEDDEM" run "$SCENE" --out "$WORK/int" >"$WORK/int.out" 2>&1 &
-RPID=$!
-wait_for_checkpoints "$WORK/int" 1
-kill -INT "$RPID"
-wait "$RPID"
-code=$?
-last=$(ls "$WORK/int/checkpoints" | grep '\.h5$' | sort | tail -1)
-if [ "$code" -eq 130 ] && ck=$(checkpoint_ok "$WORK/int/checkpoints/$last") &&
-  grep -q "stopped by signal 2 (SIGINT) at step $ck " "$WORK/int.out"; then
-  e2e_pass "SIGINT (1 rank): exit 130, checkpoint at the stop step $ck"
-else
-  e2e_fail "SIGINT: exit $code, want 130" "$(tail -5 "$WORK/int.out")"
-fi
+signal_stop "SIGINT (1 rank)" "$WORK/int" INT 130 2 itself "$SEEDDEM" run "$SCENE"
 
 # --- SIGKILL between checkpoints ---------------------------------------------------
 setsid "${MPI[@]}" "$SEEDDEM" run "$SCENE" --quiet --out "$WORK/kill" >"$WORK/kill.out" 2>&1 &

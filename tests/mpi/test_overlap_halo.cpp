@@ -14,32 +14,15 @@
 namespace seeddem {
 namespace {
 
-constexpr double kR = 0.0018;
 constexpr int kN = 800;
 
+// The seed bed of mpi_test_util.hpp: 800 seeds, bottom vibrated off vertical.
 std::unique_ptr<Simulation> vibrated_bed(MPI_Comm comm, bool periodic, bool overlap) {
-  MaterialTable mats;
-  mats.add_material({"seed", 1080, 5e6, 0.25});
-  mats.add_material({"al", 2810, 7.17e10, 0.33});
-  mats.set_interaction(0, 0, {0.48, 0.42, 0.0});
-  mats.set_interaction(0, 1, {0.32, 0.48, 0.0});
-  SimulationConfig cfg;
-  cfg.dt = 0.2 * rayleigh_time_step(kR, 1080, 5e6, 0.25);
-  cfg.skin = 0.5 * kR;
-  cfg.domain.lo = Vec3(-0.06, -0.02, -0.006);
-  cfg.domain.hi = Vec3(0.06, 0.02, 0.05);
+  SimulationConfig cfg = test::seed_bed_config(Vec3(-0.06, -0.02, -0.006), Vec3(0.06, 0.02, 0.05));
   cfg.domain.periodic = {periodic, periodic, false};
   cfg.overlap_halo = overlap;
-  auto sim = std::make_unique<Simulation>(comm, cfg, mats);
-  Wall bottom;
-  bottom.name = "bottom";
-  bottom.material = 1;
-  bottom.facets.push_back(make_rectangle(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY(), 0.08, 0.04));
-  bottom.motion.translation = MotionLaw::Translation::sine;
-  bottom.motion.amplitude = 0.004;
-  bottom.motion.frequency = 11;
-  bottom.motion.direction = Vec3(0.15, 0.1, 1).normalized();
-  sim->walls = {bottom};
+  auto sim = std::make_unique<Simulation>(comm, cfg, test::seed_bed_materials());
+  sim->walls = {test::vibrating_bottom(0.08, 0.04, Vec3(0.15, 0.1, 1))};
   if (!periodic) {
     Wall sides;
     sides.name = "sides";
@@ -48,18 +31,8 @@ std::unique_ptr<Simulation> vibrated_bed(MPI_Comm comm, bool periodic, bool over
                                    kXmin | kXmax | kYmin | kYmax);
     sim->walls.push_back(sides);
   }
-  int rank = 0;
-  MPI_Comm_rank(comm, &rank);
-  if (rank == 0) {
-    int id = 0;
-    for (int k = 0; id < kN; ++k)
-      for (int j = 0; j < 9 && id < kN; ++j)
-        for (int i = 0; i < 28 && id < kN; ++i, ++id)
-          sim->particles.add_sphere(id, 0, kR, 1080,
-                                    Vec3(-0.054 + 0.004 * i + 1e-5 * (id % 7), -0.016 + 0.004 * j,
-                                         kR + 0.0003 + 0.004 * k),
-                                    Vec3(0.2, 0.1, -0.1));
-  }
+  test::fill_seed_lattice(*sim, comm, kN, 28, 9,
+                          Vec3(-0.054, -0.016, test::kSeedRadius + 0.0003), Vec3(0.2, 0.1, -0.1));
   return sim;
 }
 

@@ -190,10 +190,14 @@ TEST(MeteringScene, SeedBoxMustBeClosedByThePlateAndReachBothRows) {
   const Particles& p = scene->sim->particles;
   EXPECT_GE(p.n_local, 3100u - 30u);
   EXPECT_LT(p.n_local, 3100u);
-  for (std::size_t i = 0; i < p.n_local; ++i)
-    for (const Wall& w : scene->sim->walls)
-      if (w.name.rfind("scraper_", 0) == 0)
-        for (const Facet& f : w.facets) EXPECT_GE(distance_to_facet(f, p.x[i]), p.radius[i]);
+  for (std::size_t i = 0; i < p.n_local; ++i) {
+    for (const Wall& w : scene->sim->walls) {
+      if (w.name.rfind("scraper_", 0) != 0) continue;
+      for (const Facet& f : w.facets) {
+        EXPECT_GE(distance_to_facet(f, p.x[i]), p.radius[i]);
+      }
+    }
+  }
   for (std::size_t i = 0; i < p.n_local; ++i) {
     EXPECT_GT(p.x[i].x(), -0.035);
     EXPECT_LT(p.x[i].x(), 0.0625);

@@ -22,31 +22,10 @@ namespace fs = std::filesystem;
 using test::attr_string;
 using test::read_all;
 
-// The MPI restart test's tray (tests/mpi/test_tray_restart.cpp): 100 x 60
-// mm, ~340 seeds, 0.052 s (100 Hz from 0.02 s), sensors at 5 kHz.
-const char* kTray = R"(
-scene: {name: tray_h5, type: tray, thermo_interval: 0.002}
-simulation: {duration: 0.052, skin: 0.0009, seed: 3}
-materials:
-  - {name: seed, density: 1080, youngs_modulus: 5.0e6, poisson: 0.25}
-  - {name: al7075, density: 2810, youngs_modulus: 7.17e10, poisson: 0.33}
-interactions:
-  - {materials: [seed, seed], friction: 0.48, restitution: 0.42}
-  - {materials: [seed, al7075], friction: 0.32, restitution: 0.48}
-tray:
-  length: 0.1
-  width: 0.06
-  wall_height: 0.03
-  material: al7075
-  seed: {material: seed, semi_axes: [0.00285, 0.00155, 0.00135]}
-  kappa0: 0.15
-  settle_time: 0.02
-  vibration: {frequency: 100, amplitude: 0.00005, ramp_cycles: 0.2}
-  interference: {interval: 0.01, seed: 11}
-  sensors: {side: 0.02, inset_x: 0.018, inset_y: 0.014, sample_rate: 5000}
-  ground_truth: {interval: 0.002}
-  pipeline: {warmup: 0.002, kf_time_constant: 0.005}
-)";
+// The tiny tray of tests/data/tray_tiny.yaml (shared with the MPI restart
+// test): 100 x 60 mm, ~340 seeds, 0.052 s (100 Hz from 0.02 s), sensors at
+// 5 kHz.
+const std::string kTrayYaml = std::string(SEEDDEM_TEST_DATA_DIR) + "/tray_tiny.yaml";
 
 std::string unit_of(hid_t group, const char* dataset) {
   const hid_t d = H5Dopen2(group, dataset, H5P_DEFAULT);
@@ -61,9 +40,8 @@ TEST(TrayResults, Hdf5HoldsTable1SensorsAndGroundTruthWithUnitsAndAnalyzeReadsTh
       fs::temp_directory_path() / ("seeddem_tray_h5_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  std::ofstream(dir / "tray.yaml") << kTray;
-  const InputNode root =
-      InputNode::load((dir / "tray.yaml").string(), {"tray.output_dir=" + (dir / "csv").string()});
+  const InputNode root = InputNode::load(kTrayYaml, {"scene.name=tray_h5",
+                                                     "tray.output_dir=" + (dir / "csv").string()});
   auto scene = build_scene(root, MPI_COMM_WORLD);
   auto* tray = dynamic_cast<TrayScene*>(scene.get());
   ASSERT_NE(tray, nullptr);
