@@ -14,16 +14,15 @@
 #   steps 3150552 (10.5 s), sensor sampling 1000.18 Hz (every 300 steps),
 #   estimated memory 76.3 MiB total
 #
-# Expected cost, measured on this machine (AMD EPYC): tray_small on 1 rank
-# runs 2.2e6 particle-steps/s (8174 seeds, E = 5 MPa; on 2 ranks of the
-# 2-core machine shared with other jobs only 4e5, the per-step collectives
-# then wait for descheduled ranks). Taking ~2e6 particle-steps/s per core:
-# one simulated second is 3.0e5 steps x 130770 seeds = 3.9e+10 particle-steps
-# = ~5.4 core-hours; the whole 10.5 s ~57 core-hours, i.e. ~0.9 h on 64
-# cores or ~0.4 h on 128 if the slab decomposition scaled ideally (slabs
-# along X must be >= 3.6 mm thick: at most 190 ranks for 700 mm; expect less
-# than linear near that). Stiffer contacts (E = 375 MPa) give ~8x more
-# contact-steps per impact but the same cost per particle-step.
+# Expected cost, measured on this machine (AMD EPYC, session 4): the full
+# tray at kappa_0 = 1.2 (130770 seeds, E softened to 5 MPa, 3.0 s) ran on
+# 1 rank at 8.0e6 particle-steps per CPU-second (1.36e10 particle-steps in
+# 1700 CPU-s, sharing the machine; the cost per particle-step depends little
+# on E). At E = 375 MPa one simulated second is 3.0e5 steps x 130770 seeds
+# = 3.9e+10 particle-steps = ~1.4 core-hours; the whole 10.5 s ~14
+# core-hours, i.e. ~13 min on 64 cores if the slab decomposition scaled
+# ideally (slabs along X must be >= 3.6 mm thick: at most 190 ranks for 700
+# mm; expect less than linear near that).
 scene:
   name: tray_k1.2
   type: tray

@@ -6,7 +6,8 @@
 # Sizing: kappa_0 = 1.2 is 130770 seeds x 3.15e6 steps = 4.1e11
 # particle-steps. One core ran the vibrated bed at 375 MPa at ~1e7
 # particle-steps/s (scaling/peer, 5k spheres, one rank, shared machine at load
-# ~5), i.e. ~11 core-hours if a rank keeps that rate; the tray scene adds the
+# ~5), i.e. ~11 core-hours if a rank keeps that rate; the tray scene itself
+# ran 8.0e6 per CPU-second (full tray at 5 MPa, session 4): ~14 core-hours. It adds the
 # sensors and ground truth on top. The decomposition is in slabs along the
 # tray's length (0.7 m); a slab must be at least one ghost layer
 # (2 r_max + skin) thick, so at most ~190 ranks, and thin slabs make the halo
