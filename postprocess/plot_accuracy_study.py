@@ -29,6 +29,7 @@ SERIES = {  # knob -> (marker, colour)
     "duration": ("D", "tab:red"),
     "region": ("P", "tab:purple"),
     "tray_small default": ("X", "k"),
+    "E at dt factor 0.2": ("v", "tab:cyan"),
 }
 PANELS = [("kappa_i", "four sensors' mean SMA (rms over kappa_1..4)"),
           ("kappa_m", "kappa_m (mean over the window)"),

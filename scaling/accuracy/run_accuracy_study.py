@@ -72,9 +72,21 @@ SETTINGS = {
     "dur1.2": ("duration", "1.2 s (1.0 s vibration)", {"simulation.duration": 1.2}),
     "tray70": ("region", "70x42 mm", {"tray.length": 0.07, "tray.width": 0.042,
                                       "tray.sensors.inset_x": 0.014, "tray.sensors.inset_y": 0.0112}),
+    # Candidate defaults: a softened seed at the tray_small time-step factor.
+    "E10f0.2": ("E at dt factor 0.2", "10 MPa", {"materials.0.youngs_modulus": 1e7,
+                                                 "simulation.timestep.rayleigh_factor": 0.2}),
+    "E30f0.2": ("E at dt factor 0.2", "30 MPa", {"materials.0.youngs_modulus": 3e7,
+                                                 "simulation.timestep.rayleigh_factor": 0.2}),
+    "E100f0.2": ("E at dt factor 0.2", "100 MPa", {"materials.0.youngs_modulus": 1e8,
+                                                   "simulation.timestep.rayleigh_factor": 0.2}),
 }
 # Settings repeated with other simulation.seed values: the noise floor.
-REPEATED = {"ref": [1, 2, 3], "default": [1, 2, 3]}
+# The cheap knob settings and the candidate defaults get three seeds too, so
+# that their differences are seed means as well.
+REPEATED = {"ref": [1, 2, 3, 4, 5], "default": [1, 2, 3, 4, 5, 6, 7, 8],
+            "E5": [1, 2, 3], "E10": [1, 2, 3], "E30": [1, 2, 3], "E100": [1, 2, 3],
+            "f0.2": [1, 2, 3], "f0.4": [1, 2, 3],
+            "E10f0.2": [1, 2, 3], "E30f0.2": [1, 2, 3], "E100f0.2": [1, 2, 3]}
 FIRST_SEED = 1
 
 # Observables: name -> (label, unit)
@@ -85,7 +97,7 @@ OBS = {
     "E_delta_mean": ("E_delta mean (Table 1, DEM)", "%"),
     "E_delta_max": ("E_delta max (Table 1, DEM)", "%"),
     "layer_mm": ("settled layer thickness (2 x mean centre height)", "mm"),
-    "ke_per_particle_uJ": ("mean kinetic energy per seed", "uJ"),
+    "ke_per_particle_uJ": ("mean kinetic energy per seed (window)", "uJ"),
 }
 
 
@@ -172,7 +184,12 @@ def observe(name, seed, run_dir):
     # Cross-check of the window: the mean of the recorded E_delta over it.
     r["E_delta_mean_check"] = float(np.nanmean(sig["E_delta_pct"][w]))
     r["layer_mm"] = 10.0 * m["kappa0_g_cm2"] / m["bulk_density_g_cm3"]
-    r["ke_per_particle_uJ"] = 1e6 * m["mean_kinetic_energy_per_particle_J"]
+    # Kinetic energy per seed over the same window (thermo.csv, every 10 ms;
+    # summary.json's mean starts at t = 0 and includes the pour).
+    with open(run_dir / "thermo.csv") as f:
+        th = [(float(q["time_s"]), float(q["kinetic_energy_J"])) for q in csv.DictReader(f)]
+    ke = [e for t, e in th if t >= SETTLE + WARMUP - 1e-9]
+    r["ke_per_particle_uJ"] = 1e6 * float(np.mean(ke)) / c["particles"]
     r["max_overlap_ratio"] = m["max_overlap_ratio"]
     r["energy_balance_error_relative"] = m.get("energy_balance_error_relative", math.nan)
     r["lost_particles"] = m["lost_particles"]
@@ -192,9 +209,24 @@ def collect(out, names):
             d = run_dir_of(out, name, seed)
             if (d / "summary.json").exists():
                 runs.append(observe(name, seed, d))
+    timings, mismatch = {}, []
+    for name in names:
+        d = run_dir_of(out, name, FIRST_SEED)
+        t = d.parent / (d.name + "_t1")
+        if (t / "summary.json").exists():
+            r = observe(name, FIRST_SEED, t)
+            r["timing_repeat"] = 1
+            timings.setdefault(name, []).append(r)
+            base = next((q for q in runs if q["setting"] == name and q["seed"] == FIRST_SEED), None)
+            if base and any(r[k] != base[k] for k in OBS):
+                mismatch.append(name)
+    if mismatch:
+        print("WARNING: timing repeats do not reproduce seed {}'s observables: {}".format(
+            FIRST_SEED, ", ".join(mismatch)))
     if not runs:
         return
-    keys = list(runs[0].keys())
+    runs += [r for ts in timings.values() for r in ts]
+    keys = list(runs[0].keys()) + ["timing_repeat"]
     with open(out / "accuracy_runs.csv", "w", newline="") as f:
         wr = csv.DictWriter(f, fieldnames=keys)
         wr.writeheader()
@@ -202,7 +234,8 @@ def collect(out, names):
 
     by = {}
     for r in runs:
-        by.setdefault(r["setting"], []).append(r)
+        if not r.get("timing_repeat"):
+            by.setdefault(r["setting"], []).append(r)
     ref = by.get("ref")
     if not ref:
         return
@@ -231,25 +264,34 @@ def collect(out, names):
                   "sigma_one_run_pct": noise, "per_setting_sigma_one_run_pct": per_setting}
     (out / "accuracy_noise.json").write_text(json.dumps(noise_meta, indent=1))
 
-    ref_wall = float(np.median([r["wall_time_s"] for r in ref]))
-    ref_cpu = float(np.median([r["cpu_s"] for r in ref]))
+    def timing(name):
+        # The cost of a setting: its fastest run (least disturbed by the other
+        # jobs on the shared machine). The timing round (seed 1 again, every
+        # setting back to back once the machine was quieter) counts if present;
+        # the observables come from the seed runs only (serial runs are
+        # deterministic, so a timing repeat reproduces them: checked below).
+        ts = timings.get(name) or by[name]
+        return min(ts, key=lambda r: r["wall_time_s"]), len(ts), bool(timings.get(name))
+
+    ref_t = timing("ref")[0]
     agg = []
     for name in names:
         rs = by.get(name)
         if not rs:
             continue
+        t, n_t, clean = timing(name)
         a = {"setting": name, "knob": SETTINGS[name][0], "value": SETTINGS[name][1], "runs": len(rs),
              "particles": rs[0]["particles"], "dt_s": rs[0]["dt_s"], "steps": rs[0]["steps"],
-             "wall_time_s": float(np.median([r["wall_time_s"] for r in rs])),
-             "wall_time_min_max": "{:.0f}-{:.0f}".format(min(r["wall_time_s"] for r in rs),
-                                                        max(r["wall_time_s"] for r in rs)),
-             "cpu_s": float(np.median([r["cpu_s"] for r in rs])),
-             "particle_steps_per_s": float(np.median([r["particle_steps_per_s"] for r in rs])),
-             "cost_s_per_sim_s_per_1000": float(np.median([r["cost_s_per_sim_s_per_1000"] for r in rs])),
-             "max_cpu_load": max(r["loadavg_1min_at_start"] for r in rs),
+             "timed_runs": n_t, "timing_round": clean,
+             "wall_time_s": t["wall_time_s"], "cpu_s": t["cpu_s"], "cpu_utilisation": t["cpu_utilisation"],
+             "particle_steps_per_s": t["particle_steps_per_s"],
+             "cost_s_per_sim_s_per_1000": t["cost_s_per_sim_s_per_1000"],
+             "wall_time_all_min_max": "{:.0f}-{:.0f}".format(
+                 min(r["wall_time_s"] for r in rs + timings.get(name, [])),
+                 max(r["wall_time_s"] for r in rs + timings.get(name, []))),
              "max_overlap_ratio": float(np.mean([r["max_overlap_ratio"] for r in rs]))}
-        a["cost_ratio_to_ref"] = a["wall_time_s"] / ref_wall
-        a["cpu_ratio_to_ref"] = a["cpu_s"] / ref_cpu
+        a["cost_ratio_to_ref"] = a["wall_time_s"] / ref_t["wall_time_s"]
+        a["cpu_ratio_to_ref"] = a["cpu_s"] / ref_t["cpu_s"]
         for k in OBS:
             v = np.array([r[k] for r in rs])
             a[k] = float(v.mean())
@@ -289,9 +331,11 @@ def diff_cell(a, k):
 
 def write_markdown(out, agg, ref_mean, noise, n_ref):
     L = ["Differences in % of the reference's mean over its seeds; `n.r.` = not resolved: "
-         "|difference| < 2 x the noise floor of that difference (seed noise alone; floor columns below).",
+         "|difference| < 2 x the noise floor of that difference (seed noise alone; see below). Cost: the fastest "
+         "run of the setting (wall s, its CPU s and particle-steps/s from the same run); `*` = no run of the "
+         "timing round, timed while other jobs shared the cores.",
          "",
-         "| knob | value | runs | particles | dt us | steps | wall s (median) | x ref | CPU s | x ref | Mp-steps/s | "
+         "| knob | value | runs | particles | dt us | steps | wall s | x ref | CPU s | x ref | Mp-steps/s | "
          "s / sim. s / 1000 seeds | kappa_1 | kappa_2 | kappa_3 | kappa_4 | kappa_i rms | kappa_m | "
          "E_delta mean | E_delta max | layer | KE/seed | max overlap / r |",
          "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
@@ -301,7 +345,7 @@ def write_markdown(out, agg, ref_mean, noise, n_ref):
             f"{rms:.1f}" + ("" if rms > 2.0 * a["kappa_i_floor_pct"] else " n.r."))
         L.append("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |".format(
             a["knob"], a["value"], a["runs"], fmt(a["particles"], 5), fmt(1e6 * a["dt_s"], 3), fmt(a["steps"], 7),
-            f'{a["wall_time_s"]:.1f}' + (f' ({a["wall_time_min_max"]})' if a["runs"] > 1 else ""),
+            f'{a["wall_time_s"]:.1f}' + ("" if a["timing_round"] else " *"),
             fmt(a["cost_ratio_to_ref"], 3), f'{a["cpu_s"]:.1f}', fmt(a["cpu_ratio_to_ref"], 3),
             fmt(a["particle_steps_per_s"] / 1e6, 3),
             fmt(a["cost_s_per_sim_s_per_1000"], 3),
@@ -326,6 +370,9 @@ def main():
     ap.add_argument("--nice", type=int, default=19, help="nice level of the runs")
     ap.add_argument("--nice-file", default=None, help="once this file exists, use --nice-after instead")
     ap.add_argument("--nice-after", type=int, default=5)
+    ap.add_argument("--timing-round", action="store_true",
+                    help="run seed {} of the settings once more (runs/<name>_s{}_t1), for the cost only".format(
+                        FIRST_SEED, FIRST_SEED))
     ap.add_argument("--collect-only", action="store_true")
     ap.add_argument("--force", action="store_true", help="rerun runs that have a summary.json")
     args = ap.parse_args()
@@ -341,10 +388,12 @@ def main():
     if not args.collect_only:
         exe = Path(args.exe).resolve()
         for name in (args.only or list(SETTINGS)):
-            for seed in REPEATED.get(name, [FIRST_SEED]):
+            for seed in ([FIRST_SEED] if args.timing_round else REPEATED.get(name, [FIRST_SEED])):
                 if args.seeds_only and seed not in args.seeds_only:
                     continue
                 d = run_dir_of(out, name, seed)
+                if args.timing_round:
+                    d = d.parent / (d.name + "_t1")
                 if (d / "summary.json").exists() and not args.force:
                     continue
                 log(f"{time.strftime('%H:%M:%S')} {name} seed {seed}")
