@@ -4,7 +4,7 @@ difference to the reference| of the tray scene's outputs, one series per
 knob (seed Young's modulus, time-step factor, neighbour skin, duration,
 region) and the tray_small default, one panel per output.
 
-    /usr/bin/python3 postprocess/plot_accuracy_study.py out/accuracy [--png FILE] [--time wall|cpu]
+    /usr/bin/python3 postprocess/plot_accuracy_study.py out/accuracy [--png FILE] [--time cpu|wall]
 
 Reads OUT/accuracy_study.csv and OUT/accuracy_noise.json written by
 scaling/accuracy/run_accuracy_study.py. The reference (difference 0 by
@@ -48,7 +48,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("out")
     ap.add_argument("--png", default=None)
-    ap.add_argument("--time", choices=["wall", "cpu"], default="wall",
+    ap.add_argument("--time", choices=["wall", "cpu"], default="cpu",
                     help="x axis: the run's wall seconds (summary.json) or its CPU seconds")
     a = ap.parse_args()
     out = Path(a.out)
@@ -88,10 +88,15 @@ def main():
         ax.set_ylabel("|difference to reference| %")
         ax.set_title(title, fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
-    axs.flat[0].legend(fontsize=7, loc="lower left")
+    # One legend for all panels (the band's label is the first panel's floor).
+    h, lab = axs.flat[0].get_legend_handles_labels()
+    h, lab = h[1:], lab[1:]
+    h.insert(0, plt.Rectangle((0, 0), 1, 1, color="0.87"))
+    lab.insert(0, "2 x noise floor of a single-seed setting")
+    fig.legend(h, lab, loc="lower center", ncol=len(h), fontsize=8)
     fig.suptitle("SeedDEM tray accuracy study (50 x 30 mm tray, 668 seeds, 1.7 s): run time vs error; "
                  "filled = resolved above the seed noise, hollow = not resolved", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
     png = Path(a.png) if a.png else out / "accuracy_pareto.png"
     fig.savefig(png, dpi=120)
     print(png)
