@@ -75,7 +75,12 @@ metering:
     # Range of the leak pull on second seeds of a sealed hole (doubles): the
     # first model's 2.0, which reaches a seed touching the sealing one (gap 1.03 mm).
     leak_range_factor: 2.0
-    leak_fraction: 0.1       # strength k of that pull at r_m = r_throat (not re-calibrated)
+    # Strength k of that pull at r_m = r_throat. Calibrated (issue 7, session 4)
+    # on the single-factor text of paper 001 (Figure 7: QI falls above ~1.7
+    # kPa from multiples; Q >= 92 % up to 2.16 kPa), docs/metering.md:
+    # 0.1 made no multiples (0 of 642 spacings), 0.4 made 50 / 27 % (OC / IC)
+    # at 2.5 kPa, 0.2 makes 13.3 / 5.0 % at 2.5 kPa (60 spacings, no refill).
+    leak_fraction: 0.2
   scraper: {clearance: 1.2e-3, length: 6.0e-3, height: 4.0e-3}
   seed_box:
     # Issue 7 (see metering_demo.yaml): corners inside the plate
@@ -89,6 +94,11 @@ metering:
     floor: -0.078
     height: 0.0345
     agitator: {amplitude: 0.5e-3, frequency: 12}   # stands in for the stirring wheel
+    # Keep the box stocked (src/scenes/seed_refill.hpp): released and spilled
+    # seeds are put back above the box instead of leaving the DEM. Without it
+    # the demo lost 14 % of its seeds in a 60-spacing run at NP 2.5 kPa (423 of
+    # 3100 in 3.8 s, 263 of them spilled), the paper's box is kept full.
+    refill: true
   seeds:
     material: seed
     count: 5100

@@ -1,17 +1,21 @@
 #!/usr/bin/python3
 """QI and MI of the simulated single-factor sweeps beside paper 001's values.
 
-  /usr/bin/python3 postprocess/metering_sweeps_plot.py OUT/sweeps.csv \
+  /usr/bin/python3 postprocess/metering_sweeps_plot.py OUT/sweeps.csv [MORE.csv ...] \
       [--table3 tests/data/paper001_table3.csv] [--png OUT/sweeps.png]
 
-Input: the CSV of scaling/metering_sweeps.py. Draws a 2 x 3 figure (QI and
-MI against NP, AV, CA; outer row OC and inner row IC), with
-  * simulated points, error bars the binomial standard error
-    sqrt(p (1 - p) / n) of n spacings;
+Input: the CSV(s) of scaling/metering_sweeps.py; the rows of one point and
+row of holes from several CSVs (replicates, --seed) are pooled: each index
+is the spacing-weighted mean, n the sum of the spacings. Draws a 3 x 3
+figure (QI, MI and the multiple index against NP, AV, CA; outer row OC and
+inner row IC), with
+  * simulated points (pooled), error bars the binomial standard error
+    sqrt(p (1 - p) / n) of n spacings; the replicates as small dots;
   * the paper's single-factor statements (section 3.1, Figures 7-9, whose
     plotted points are not in the text): the QI maxima and where they are,
     the factor range with Q >= 92 % and M <= 4 %, M >= 7 % at low NP / high AV;
-  * the paper's Table 3 runs that lie on the sweep's axis (the others at
+  * the paper's Table 3 runs that lie on the sweep's axis (their multiple
+    index is 100 - QI - MI) (the others at
     level 0): NP runs 9, 10; AV runs 11, 12; CA runs 13, 14; centre runs 15-20
     (mean, with their min-max as bar). These are the CCD data kept for
     validation, not used in the calibration.
@@ -69,19 +73,41 @@ def table3_axis(t3, sweep):
     return out
 
 
+def pool(raw):
+    """One row per (sweep, point, row of holes): spacing-weighted indices over
+    the replicates, n their total; `replicates` keeps each one's indices."""
+    groups = {}
+    for r in raw:
+        k = (r["sweep"], float(r["NP_kPa"]), float(r["AV_rad_s"]), float(r["CA_deg"]), r["row"])
+        groups.setdefault(k, []).append(r)
+    out = []
+    for k, rs in groups.items():
+        n = sum(float(r["spacings"]) for r in rs)
+        row = dict(rs[0])
+        row["spacings"] = n
+        for idx in ("QI", "MI", "multiple"):
+            row[idx] = sum(float(r[idx]) * float(r["spacings"]) for r in rs) / max(n, 1.0)
+        row["replicates"] = [{idx: float(r[idx]) for idx in ("QI", "MI", "multiple")} for r in rs]
+        out.append(row)
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("csv")
+    ap.add_argument("csv", nargs="+")
     ap.add_argument("--table3", default=os.path.join(HERE, "..", "tests", "data", "paper001_table3.csv"))
     ap.add_argument("--png")
     args = ap.parse_args()
-    png = args.png or os.path.join(os.path.dirname(args.csv), "sweeps.png")
-    with open(args.csv) as h:
-        sim = list(csv.DictReader(h))
+    png = args.png or os.path.join(os.path.dirname(args.csv[0]), "sweeps.png")
+    raw = []
+    for path in args.csv:
+        with open(path) as h:
+            raw += list(csv.DictReader(h))
+    sim = pool(raw)
     t3 = read_table3(args.table3)
 
-    fig, axes = plt.subplots(2, 3, figsize=(13, 7.5), sharey="row")
-    print("sweep  value  row  sim QI  sim MI  sim mult  n  | paper QI  MI (Table 3)")
+    fig, axes = plt.subplots(3, 3, figsize=(13, 10), sharey="row")
+    print("sweep  value  row  sim QI  sim MI  sim mult  n (reps) | paper QI  MI (Table 3)")
     for j, sweep in enumerate(FACTORS):
         key, label, centre, lo, hi = FACTORS[sweep]
         pts = [r for r in sim if r["sweep"] == sweep]
@@ -89,16 +115,23 @@ def main():
         for row in ("OC", "IC"):
             rs = sorted((r for r in pts if r["row"] == row), key=lambda r: float(r[key]))
             xs = [float(r[key]) for r in rs]
-            for i, idx in enumerate(("QI", "MI")):
+            for i, idx in enumerate(("QI", "MI", "multiple")):
                 ys = [float(r[idx]) for r in rs]
+                for r in rs:
+                    reps = r["replicates"]
+                    if len(reps) > 1:
+                        axes[i][j].plot([float(r[key])] * len(reps), [q[idx] for q in reps], ".",
+                                        ms=4, color=COLOURS[row], alpha=0.5)
                 ns = [max(float(r["spacings"]), 1.0) for r in rs]
                 es = [100 * math.sqrt(max(y / 100 * (1 - y / 100), 0) / n) for y, n in zip(ys, ns)]
                 axes[i][j].errorbar(xs, ys, yerr=es, fmt="o-", color=COLOURS[row], capsize=3,
                                     label=f"simulated {row}")
                 tx = sorted(axis)
-                tm = [sum(v[i] for v in axis[x][row]) / len(axis[x][row]) for x in tx]
-                lo_e = [tm[q] - min(v[i] for v in axis[tx[q]][row]) for q in range(len(tx))]
-                hi_e = [max(v[i] for v in axis[tx[q]][row]) - tm[q] for q in range(len(tx))]
+                def val(v):  # QI, MI or the multiple index 100 - QI - MI of a Table 3 run
+                    return v[i] if i < 2 else 100.0 - v[0] - v[1]
+                tm = [sum(val(v) for v in axis[x][row]) / len(axis[x][row]) for x in tx]
+                lo_e = [tm[q] - min(val(v) for v in axis[tx[q]][row]) for q in range(len(tx))]
+                hi_e = [max(val(v) for v in axis[tx[q]][row]) - tm[q] for q in range(len(tx))]
                 axes[i][j].errorbar(tx, tm, yerr=[lo_e, hi_e], fmt="s--", mfc="none",
                                     color=COLOURS[row], alpha=0.6, capsize=3,
                                     label=f"paper Table 3 {row} (validation)")
@@ -108,7 +141,8 @@ def main():
                 pq = sum(v[0] for v in p) / len(p) if p else float("nan")
                 pm = sum(v[1] for v in p) / len(p) if p else float("nan")
                 print(f"{sweep:5s} {x:6g} {row}  {float(r['QI']):6.1f}  {float(r['MI']):6.1f}  "
-                      f"{float(r['multiple']):6.1f}  {int(float(r['spacings'])):3d} | {pq:6.1f}  {pm:5.1f}")
+                      f"{float(r['multiple']):6.1f}  {int(float(r['spacings'])):3d} ({len(r['replicates'])}) | "
+                      f"{pq:6.1f}  {pm:5.1f}")
             xm, qm = TEXT[sweep]["QI_max"][row]
             if xm is not None:
                 axes[0][j].plot([xm], [qm], "*", ms=14, color=COLOURS[row],
@@ -131,12 +165,13 @@ def main():
         if sweep == "CA":
             axes[0][j].axhline(93, color="k", lw=0.8, ls=":")
             axes[0][j].text(lo, 93.3, "paper: Q <= 93 % at small CA", fontsize=8)
-        axes[1][j].set_xlabel(label)
+        axes[2][j].set_xlabel(label)
         others = {"NP": "AV 2.5 rad/s, CA 60 deg", "AV": "NP 1.5 kPa, CA 60 deg",
                   "CA": "NP 1.5 kPa, AV 2.5 rad/s"}[sweep]
         axes[0][j].set_title(f"{sweep} sweep ({others})", fontsize=10)
     axes[0][0].set_ylabel("qualified index QI (%)")
     axes[1][0].set_ylabel("miss index MI (%)")
+    axes[2][0].set_ylabel("multiple index (%)")
     handles, labels = axes[0][0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8)
     fig.tight_layout(rect=(0, 0.08, 1, 1))

@@ -4,7 +4,7 @@ metering scene, one run after another, and a CSV of their indices.
 
   /usr/bin/python3 scaling/metering_sweeps.py --seeddem build/seeddem \
       --input inputs/metering_demo.yaml --out /tmp/sweeps [--sweep NP AV CA] \
-      [--values V ...] [--spacings 30] [--nice 10] [--set KEY=VALUE ...] [--dry-run]
+      [--values V ...] [--spacings 30] [--seed N] [--nice 10] [--set KEY=VALUE ...] [--dry-run]
 
 Sweeps (the paper's, section 3.1):
   NP 0.5 1.0 1.5 2.0 2.5 kPa at AV 2.5 rad/s, CA 60 deg   (Figure 7)
@@ -16,7 +16,11 @@ whose summary.json holds metrics is not run again (resume by rerunning).
 Snapshots, VTK and checkpoints are switched off (only summary.json and
 thermo.csv are needed). Runs are serial and niced: the machine is shared.
 Writes OUT/sweeps.csv (one row per point and row of holes); plot it with
-postprocess/metering_sweeps_plot.py.
+postprocess/metering_sweeps_plot.py (several CSVs, e.g. one per --seed, are
+pooled there).
+--seed N sets simulation.seed (the fill: seed sizes) and
+metering.drop.scatter_seed (the drop scatter) to N, a replicate; the CSV
+gets a `seed` column (-1: the input's).
 """
 import argparse
 import csv
@@ -52,7 +56,8 @@ def run_point(args, np_kpa, av, ca):
         "output.snapshots=false",
         "output.vtk.enabled=false",
         "output.checkpoint.interval=0",
-    ] + args.set
+    ] + ([f"simulation.seed={args.seed}", f"metering.drop.scatter_seed={args.seed}"]
+         if args.seed is not None else []) + args.set
     cmd = ["nice", "-n", str(args.nice), args.seeddem, "run", args.input, "--out", out]
     for s in sets:
         cmd += ["--set", s]
@@ -75,6 +80,7 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--sweep", nargs="+", default=["NP", "AV", "CA"], choices=sorted(SWEEPS))
     ap.add_argument("--spacings", type=int, default=30, help="spacings per row and point")
+    ap.add_argument("--seed", type=int, help="replicate: simulation.seed and scatter_seed")
     ap.add_argument("--nice", type=int, default=10)
     ap.add_argument("--set", action="append", default=[], help="extra override for every point")
     ap.add_argument("--values", type=float, nargs="+",
@@ -97,6 +103,7 @@ def main():
             for row in ("OC", "IC"):
                 rows.append({
                     "sweep": sweep, "NP_kPa": pt[0], "AV_rad_s": pt[1], "CA_deg": pt[2], "row": row,
+                    "seed": args.seed if args.seed is not None else -1,
                     "spacings": m.get(f"row_{row}_spacings", 0),
                     "QI": m.get(f"row_{row}_QI_percent", float("nan")),
                     "MI": m.get(f"row_{row}_MI_percent", float("nan")),

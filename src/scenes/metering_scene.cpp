@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
 #include "geometry/wall.hpp"
 #include "scenes/metering_design.hpp"
@@ -181,10 +183,15 @@ void MeteringSuction::end_of_step(Simulation& sim) {
   if (t < m.start_time) return;
   const double theta = m.plate_angle(t);
   Particles& p = sim.particles;
+  const bool refill = sc.refill_enabled();
   for (std::size_t i = 0; i < p.n_local; ++i) {
     const Vec3& x = p.x[i];
     if (x.x() >= sc.park_x()) continue;
     const double r = p.radius[i];
+    if (refill && sc.spilled(x, r)) {
+      sc.refill_spilled(p, i);
+      continue;
+    }
     const double rho = std::hypot(x.x(), x.z());
     const double phi = std::atan2(x.x(), -x.z());
     for (std::size_t k = 0; k < sc.rows().size(); ++k) {
@@ -208,17 +215,65 @@ void MeteringSuction::end_of_step(Simulation& sim) {
       e.x = x;
       e.v = p.v[i];
       sc.local_releases().push_back(e);
-      // Out of the DEM: moved beyond the domain, the next rebuild drops it.
-      // A shift by one constant vector: seeds released together (a multiple:
+      // Back into the box (seed_refill.hpp) or out of the DEM: moved beyond
+      // the domain, the next rebuild drops it. Either way a shift by one
+      // vector per hole crossing: seeds released together (a multiple:
       // touching seeds on one hole) keep their distances, where setting x to
       // one value pressed them into each other (the overlap guard stopped a
       // run with doubles, 41 % overlap at x = park_x).
-      p.x[i].x() += sc.park_shift();
+      const double unwrapped = row.phase + pitch * static_cast<double>(h) + theta;
+      if (!refill || !sc.refill_released(
+                         p, i, static_cast<int>(k),
+                         crossing_index(unwrapped - m.cutoff_angle, row.holes, static_cast<int>(h)),
+                         plate_point(row.radius, psi)))
+        p.x[i].x() += sc.park_shift();
       p.v[i].setZero();
       p.omega[i].setZero();
       break;
     }
   }
+}
+
+// ---------------------------------------------------------------- the refill
+
+bool MeteringScene::spilled(const Vec3& x, double r) const {
+  return x.z() < box_floor_ - r || x.y() > box_back_ + r;
+}
+
+namespace {
+// A refilled seed may touch the seed it was released with (their contact
+// overlap, ~1 um, is kept by the group shift), nothing else.
+constexpr double kRefillMargin = -0.02;  // x its radius
+}  // namespace
+
+bool MeteringScene::refill_released(Particles& p, std::size_t i, int row, long long crossing,
+                                    const Vec3& hole_point) {
+  // Row k takes the sites k, k + rows, ...: consecutive crossings of one row
+  // go to different sites, a site is reused after sites / rows crossings.
+  const long long ns = static_cast<long long>(sites_.release.size());
+  const long long nr = static_cast<long long>(rows_.size());
+  const long long k = ((crossing * nr + row) % ns + ns) % ns;
+  const Vec3 x = p.x[i] + (sites_.release[static_cast<std::size_t>(k)] - hole_point);
+  if (!sphere_free(p, x, p.radius[i], i, kRefillMargin * p.radius[i])) {
+    ++refill_parked_;
+    return false;
+  }
+  p.x[i] = x;
+  ++refilled_released_;
+  return true;
+}
+
+void MeteringScene::refill_spilled(Particles& p, std::size_t i) {
+  p.v[i].setZero();
+  p.omega[i].setZero();
+  for (const Vec3& s : sites_.spill)
+    if (sphere_free(p, s, p.radius[i], i, 0.05 * p.radius[i])) {
+      p.x[i] = s;
+      ++refilled_spilled_;
+      return;
+    }
+  ++refill_parked_;
+  p.x[i].x() += park_shift_;
 }
 
 // ---------------------------------------------------------------- the scene
@@ -360,6 +415,9 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
     if (ag_amp >= 0.25 * depth) ag->fail("amplitude", "must be below a quarter of the box depth");
     ag->finish();
   }
+  refill_ = box.boolean("refill", false);
+  box_floor_ = floor;
+  box_back_ = depth + ag_amp;
   if (floor <= -0.5 * diameter) box.fail("floor", "the box floor must lie above the plate's rim");
   // The plate is the box's front wall: a box corner beyond the plate's rim
   // leaves a gap between the rim, the floor and the side wall through which
@@ -435,6 +493,22 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
   // top, -73 mm averaged over x, is within 2 mm of this estimate, -75 mm,
   // while the lattice reached -51 mm). The lattice may stand above the box top (it falls
   // straight down into the box), the settled bed may not.
+  if (refill_) {
+    // 8 sites 5 mm apart (a hole group spans ~ +-2 mm): per row a site is
+    // reused after 4 crossings (>= 0.12 s at AV 3.5 rad/s, in which a seed
+    // falls > 70 mm: the site is clear), rows alternate.
+    const int nr = static_cast<int>(rows_.size());
+    try {
+      sites_ = seeddem::refill_sites(bx0, bx1, floor + height, 0.5 * (depth - ag_amp), 0.5 * d_mean,
+                                     5e-3, 8);
+    } catch (const std::invalid_argument& e) {
+      mt.child("seed_box").fail("refill", e.what());
+    }
+    const std::size_t per_row = sites_.release.size() / static_cast<std::size_t>(nr);
+    if (per_row == 0)
+      mt.child("seed_box").fail("refill", "the seed box is too narrow for one refill site per row");
+    sites_.release.resize(per_row * static_cast<std::size_t>(nr));  // rows alternate exactly
+  }
   const double seed_volume = kPi / 6.0 * (d_mean * d_mean * d_mean + 3.0 * d_mean * d_std * d_std);
   settled_top_ = floor + static_cast<double>(count) * seed_volume / (0.6 * (bx1 - bx0) * depth);
   if (fill_top > 0.5 * diameter)
@@ -676,23 +750,37 @@ void MeteringScene::after_step() {
   if (!gathered_ && sim->step_count() >= plan.steps) gather_releases();
 }
 
-void MeteringScene::gather_releases() {
-  gathered_ = true;
-  constexpr int kw = 11;
+namespace {
+constexpr int kReleaseValues = 11;  // time, row, hole, gid, mass, x (3), v (3)
+
+ReleaseEvent release_from(const double* v) {
+  ReleaseEvent e;
+  e.time = v[0];
+  e.row = static_cast<int>(v[1]);
+  e.hole = static_cast<int>(v[2]);
+  e.gid = v[3];
+  e.mass = v[4];
+  e.x = Vec3(v[5], v[6], v[7]);
+  e.v = Vec3(v[8], v[9], v[10]);
+  return e;
+}
+}  // namespace
+
+std::vector<double> MeteringScene::gather_local_releases() const {
   std::vector<double> buf;
   for (const ReleaseEvent& e : local_releases_) {
-    const double v[kw] = {e.time,
-                          static_cast<double>(e.row),
-                          static_cast<double>(e.hole),
-                          e.gid,
-                          e.mass,
-                          e.x.x(),
-                          e.x.y(),
-                          e.x.z(),
-                          e.v.x(),
-                          e.v.y(),
-                          e.v.z()};
-    buf.insert(buf.end(), v, v + kw);
+    const double v[kReleaseValues] = {e.time,
+                                      static_cast<double>(e.row),
+                                      static_cast<double>(e.hole),
+                                      e.gid,
+                                      e.mass,
+                                      e.x.x(),
+                                      e.x.y(),
+                                      e.x.z(),
+                                      e.v.x(),
+                                      e.v.y(),
+                                      e.v.z()};
+    buf.insert(buf.end(), v, v + kReleaseValues);
   }
   int nranks = 1;
   MPI_Comm_size(comm_, &nranks);
@@ -707,27 +795,69 @@ void MeteringScene::gather_releases() {
   std::vector<double> all(rank_ == 0 ? std::max(total, 1) : 1);
   MPI_Gatherv(buf.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, 0,
               comm_);
+  all.resize(rank_ == 0 ? static_cast<std::size_t>(total) : 0);
+  return all;
+}
+
+void MeteringScene::gather_releases() {
+  gathered_ = true;
+  const std::vector<double> all = gather_local_releases();
   if (rank_ != 0) return;
   releases_.clear();
-  for (int q = 0; q + kw <= total; q += kw) {
-    ReleaseEvent e;
-    e.time = all[q];
-    e.row = static_cast<int>(all[q + 1]);
-    e.hole = static_cast<int>(all[q + 2]);
-    e.gid = all[q + 3];
-    e.mass = all[q + 4];
-    e.x = Vec3(all[q + 5], all[q + 6], all[q + 7]);
-    e.v = Vec3(all[q + 8], all[q + 9], all[q + 10]);
-    releases_.push_back(e);
-  }
+  for (std::size_t q = 0; q + kReleaseValues <= all.size(); q += kReleaseValues)
+    releases_.push_back(release_from(&all[q]));
   std::sort(releases_.begin(), releases_.end(), [](const ReleaseEvent& a, const ReleaseEvent& b) {
     return a.time != b.time ? a.time < b.time : a.gid < b.gid;
   });
 }
 
+// Without these a restarted run measured only the seeds released after the
+// restart (issue 7): the spacings before it were lost.
+void MeteringScene::save_state(State& state) const {
+  Scene::save_state(state);
+  std::vector<double> all = gather_local_releases();  // collective
+  long long loc[3] = {refilled_released_, refilled_spilled_, refill_parked_};
+  long long sum[3] = {0, 0, 0};
+  MPI_Reduce(loc, sum, 3, MPI_LONG_LONG, MPI_SUM, 0, comm_);
+  if (rank_ != 0) return;
+  state["metering.releases"] = std::move(all);
+  state["metering.refill"] = {static_cast<double>(sum[0]), static_cast<double>(sum[1]),
+                              static_cast<double>(sum[2])};
+}
+
+void MeteringScene::load_state(const State& state) {
+  Scene::load_state(state);
+  local_releases_.clear();
+  refilled_released_ = refilled_spilled_ = refill_parked_ = 0;
+  // Every rank gets rank 0's map; rank 0 alone keeps the records, so the
+  // gather at the end counts each once.
+  if (rank_ != 0) return;
+  const auto rel = state.find("metering.releases");
+  if (rel == state.end() || rel->second.size() % kReleaseValues != 0)
+    throw std::runtime_error(
+        "the checkpoint has no valid 'metering.releases' (written by a version without metering "
+        "restart support?)");
+  for (std::size_t q = 0; q + kReleaseValues <= rel->second.size(); q += kReleaseValues)
+    local_releases_.push_back(release_from(&rel->second[q]));
+  const auto ref = state.find("metering.refill");
+  if (ref != state.end() && ref->second.size() == 3) {
+    refilled_released_ = std::llround(ref->second[0]);
+    refilled_spilled_ = std::llround(ref->second[1]);
+    refill_parked_ = std::llround(ref->second[2]);
+  }
+}
+
 std::map<std::string, double> MeteringScene::metrics() const {
   std::map<std::string, double> m = Scene::metrics();  // collective
+  long long refill_local[3] = {refilled_released_, refilled_spilled_, refill_parked_};
+  long long refill[3] = {0, 0, 0};
+  MPI_Reduce(refill_local, refill, 3, MPI_LONG_LONG, MPI_SUM, 0, comm_);
   if (rank_ != 0) return m;
+  if (refill_) {
+    m["seeds_refilled_released"] = static_cast<double>(refill[0]);
+    m["seeds_refilled_spilled"] = static_cast<double>(refill[1]);
+    m["seeds_refill_site_taken"] = static_cast<double>(refill[2]);
+  }
   m["belt_speed_m_s"] = belt_speed_;
   m["theoretical_spacing_m"] = spacing_;
   m["measure_from_s"] = measure_from_;
@@ -735,7 +865,9 @@ std::map<std::string, double> MeteringScene::metrics() const {
   m["angular_velocity_rad_s"] = suction_.angular_velocity;
   m["cone_angle_deg"] = suction_.cone_angle / kDeg;
   m["seeds_released"] = static_cast<double>(releases_.size());
-  m["seeds_lost_not_released"] = m["lost_particles"] - static_cast<double>(releases_.size());
+  // Released seeds put back by the refill are not lost.
+  m["seeds_lost_not_released"] =
+      m["lost_particles"] - static_cast<double>(releases_.size()) + static_cast<double>(refill[0]);
   std::vector<double> row_mass;
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     // Paper 001's names: OC outer circle, IC inner circle.
@@ -747,10 +879,16 @@ std::map<std::string, double> MeteringScene::metrics() const {
                           "_";
     std::vector<double> u;
     double mass = 0;
+    // With the refill a seed can be released more than once: its n-th
+    // release (n = 0, 1, ..., in time order) draws its scatter from the key
+    // gid + n 2^40, so the draws are independent and, without a refill (n =
+    // 0), those of the seed's id as before.
+    std::map<double, std::uint64_t> times_released;
     for (const ReleaseEvent& e : releases_) {
+      const std::uint64_t n = times_released[e.gid]++;
       if (e.row != static_cast<int>(k) || e.time < measure_from_) continue;
-      const Landing l = transit(drop_, scatter_, suction_.angular_velocity,
-                                static_cast<std::uint64_t>(e.gid), e.x, e.v, e.time);
+      const std::uint64_t key = static_cast<std::uint64_t>(e.gid) + (n << 40);
+      const Landing l = transit(drop_, scatter_, suction_.angular_velocity, key, e.x, e.v, e.time);
       u.push_back(l.x - belt_speed_ * l.time);  // position on the belt
       mass += e.mass;
     }

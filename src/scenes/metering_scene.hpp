@@ -83,6 +83,7 @@
 #include <vector>
 
 #include "scenes/scene.hpp"
+#include "scenes/seed_refill.hpp"
 #include "scenes/seed_transit.hpp"
 
 namespace seeddem {
@@ -179,6 +180,11 @@ class MeteringScene : public Scene {
   MeteringScene(const InputNode& root, MPI_Comm comm);
   void after_step() override;
   std::map<std::string, double> metrics() const override;
+  // Restart: the releases recorded so far (all ranks', gathered to rank 0;
+  // collective) and the refill counters, "metering.releases" (11 values per
+  // release) and "metering.refill". On load rank 0 holds them all.
+  void save_state(State& state) const override;
+  void load_state(const State& state) override;
 
   // For the fix and the tests.
   const std::vector<MeteringRow>& rows() const { return rows_; }
@@ -201,6 +207,25 @@ class MeteringScene : public Scene {
   double park_x() const { return park_x_; }
   double park_shift() const { return park_shift_; }  // released seeds: x += shift >= park_x
 
+  // Refill of the seed box (seed_refill.hpp), `metering.seed_box.refill`.
+  bool refill_enabled() const { return refill_; }
+  const RefillSites& refill_sites() const { return sites_; }
+  // A seed outside the box below its top: under the floor or behind the back wall.
+  bool spilled(const Vec3& x, double r) const;
+  // Owned seed i of a hole group released at crossing `crossing` of row
+  // `row` with the hole at hole_point: moved with the group onto its
+  // release site. False (nothing moved) if the site is not free.
+  bool refill_released(Particles& p, std::size_t i, int row, long long crossing,
+                       const Vec3& hole_point);
+  // Owned spilled seed i: onto the first free spill site, at rest; parked
+  // out of the domain if none is free.
+  void refill_spilled(Particles& p, std::size_t i);
+  // This rank's counts: released seeds put back, spilled seeds put back,
+  // seeds parked because their site was taken.
+  long long refilled_released() const { return refilled_released_; }
+  long long refilled_spilled() const { return refilled_spilled_; }
+  long long refill_parked() const { return refill_parked_; }
+
  private:
   MPI_Comm comm_;
   int rank_ = 0;
@@ -214,6 +239,10 @@ class MeteringScene : public Scene {
   double measure_from_ = 0;
   double settled_top_ = 0;
   double park_x_ = 0, park_shift_ = 0;
+  bool refill_ = false;
+  RefillSites sites_;
+  double box_floor_ = 0, box_back_ = 0;  // spilled: z < floor - r or y > back + r
+  long long refilled_released_ = 0, refilled_spilled_ = 0, refill_parked_ = 0;
   double seed_mass_mean_ = 0;
   long long scraper_sites_removed_ = 0;
   bool gathered_ = false;
@@ -221,6 +250,8 @@ class MeteringScene : public Scene {
   std::vector<ReleaseEvent> local_releases_;  // this rank's, not yet gathered
   std::vector<ReleaseEvent> releases_;        // rank 0, all
   void gather_releases();
+  // All ranks' local releases, flattened (kReleaseValues per event), on rank 0.
+  std::vector<double> gather_local_releases() const;
 };
 
 }  // namespace seeddem

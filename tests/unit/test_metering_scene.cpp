@@ -191,9 +191,11 @@ TEST(MeteringScene, SeedBoxMustBeClosedByThePlateAndReachBothRows) {
   EXPECT_GE(p.n_local, 3100u - 30u);
   EXPECT_LT(p.n_local, 3100u);
   for (std::size_t i = 0; i < p.n_local; ++i)
-    for (const Wall& w : scene->sim->walls)
-      if (w.name.rfind("scraper_", 0) == 0)
+    for (const Wall& w : scene->sim->walls) {
+      if (w.name.rfind("scraper_", 0) == 0) {
         for (const Facet& f : w.facets) EXPECT_GE(distance_to_facet(f, p.x[i]), p.radius[i]);
+      }
+    }
   for (std::size_t i = 0; i < p.n_local; ++i) {
     EXPECT_GT(p.x[i].x(), -0.035);
     EXPECT_LT(p.x[i].x(), 0.0625);
@@ -273,10 +275,173 @@ TEST(MeteringScene, SecondSeedOnAHoleHeldAtHighPressureNotAtLow) {
   // being pressed into each other (the first parking set both x to one
   // value, which overlapped stacked doubles by 41 % of a radius: the guard
   // stopped the run; here it overlapped them by 32 um, 3.8 % of r).
-  const HoleRun r = run_hole(2500.0, 0.26);
+  const HoleRun r = run_hole(2500.0, 0.26, {"metering.seed_box.refill=false"});
   EXPECT_EQ(r.released, 2u);
   EXPECT_GT(r.parked_gap, -2e-6);  // touching as held (contact overlap < 2 um)
   EXPECT_LT(r.parked_gap, 1.0);    // the release step was seen
+}
+
+// Issue 7, refill (seed_refill.hpp): the crossing index counts the holes of
+// a row in the order they pass the cut-off, over revolutions, so the refill
+// cycles through its sites.
+TEST(SeedRefill, CrossingIndexCountsHolesInOrder) {
+  const int holes = 60;
+  const double pitch = 2.0 * kPi / holes, phase = 3.0 * kPi / 180.0, cutoff = 100.0 * kPi / 180.0;
+  std::vector<long long> seen;
+  // Steps of a tenth of a pitch over 2.5 revolutions: each hole is seen once
+  // per crossing, in the window (cutoff, cutoff + pitch] of the release test.
+  for (int s = 0; s < 25 * holes; ++s) {
+    const double theta = 0.1 * pitch * (s + 0.5);
+    for (int h = 0; h < holes; ++h) {
+      const double unwrapped = phase + pitch * h + theta;
+      const double psi = wrap_angle(unwrapped);
+      if (psi <= cutoff || psi > cutoff + 0.1 * pitch) continue;
+      seen.push_back(crossing_index(unwrapped - cutoff, holes, h));
+    }
+  }
+  ASSERT_GT(seen.size(), 140u);
+  for (std::size_t k = 1; k < seen.size(); ++k) EXPECT_EQ(seen[k], seen[k - 1] + 1) << k;
+}
+
+TEST(SeedRefill, SitesAboveTheBoxAndTheFreeCheck) {
+  const RefillSites s = refill_sites(-0.035, 0.0625, -0.0435, 0.00375, 0.8e-3, 5e-3, 8);
+  ASSERT_EQ(s.release.size(), 8u);
+  EXPECT_NEAR(s.release[0].x(), -0.031, 1e-12);
+  EXPECT_NEAR(s.release[7].x(), -0.031 + 0.035, 1e-12);
+  EXPECT_NEAR(s.release[3].z(), -0.0395, 1e-12);
+  EXPECT_NEAR(s.spill[3].z(), -0.0355, 1e-12);
+  EXPECT_NEAR(s.release[3].y(), 0.00375 - 0.8e-3, 1e-12);
+  EXPECT_NEAR(s.spill[3].y(), 0.00375, 1e-12);
+  // A 12 mm box has room for one site (4 mm in from each wall).
+  EXPECT_EQ(refill_sites(0.0, 0.012, 0.0, 0.0, 0.0, 5e-3, 8).release.size(), 1u);
+  EXPECT_THROW(refill_sites(0.0, 0.007, 0.0, 0.0, 0.0, 5e-3, 8), std::invalid_argument);
+  Particles p;
+  p.add_sphere(0, 0, 1e-3, 1000, Vec3::Zero());
+  p.add_sphere(1, 0, 1e-3, 1000, Vec3(5e-3, 0, 0));
+  EXPECT_TRUE(sphere_free(p, Vec3(2.5e-3, 0, 0), 1.4e-3, 99, 0.0));  // gaps 0.1 mm
+  EXPECT_FALSE(sphere_free(p, Vec3(2.5e-3, 0, 0), 1.4e-3, 99, 0.2e-3));
+  EXPECT_FALSE(sphere_free(p, Vec3(2.5e-3, 0, 0), 1.6e-3, 99, 0.0));  // overlaps both
+  EXPECT_TRUE(sphere_free(p, Vec3(0.5e-3, 0, 0), 0.4e-3, 0, 0.0));    // only its old self
+}
+
+// A released double goes back into the box as a pair: both seeds leave the
+// plate at the cut-off and reappear above the box at the crossing's site,
+// their gap kept, at rest; they stay in the DEM (no seed lost) and fall into
+// the box. A seed spilled under the box floor goes to a spill site.
+TEST(SeedRefill, ReleasedDoubleAndSpilledSeedGoBackIntoTheBox) {
+  auto scene = build({"metering.vacuum.negative_pressure=2500", "metering.plate.start_time=0",
+                      "metering.seed_box.refill=true"});
+  auto* m = dynamic_cast<MeteringScene*>(scene.get());
+  ASSERT_TRUE(m->refill_enabled());
+  ASSERT_EQ(m->refill_sites().release.size(), 8u);
+  Simulation& sim = *scene->sim;
+  Particles& p = sim.particles;
+  p.n_local = 0;
+  p.resize(0);
+  const int seed_m = sim.materials().index_of("seed");
+  const double r = 0.5 * 1.673e-3, rho = 976.0, av = 2.5;
+  const int hole = 11;
+  const Vec3 h0 = m->hole_position(0, hole, 0.0);
+  const double phi = std::atan2(h0.x(), -h0.z());
+  const Vec3 tang(std::cos(phi), 0.0, std::sin(phi));
+  const Vec3 y = Vec3::UnitY();
+  const Vec3 v = av * 0.075 * tang;
+  p.add_sphere(0, seed_m, r, rho, h0 + r * y, v);
+  p.add_sphere(1, seed_m, r, rho, h0 - 2.002 * r * tang + r * y, v);
+  // Spilled: outside the box (x > x_max 62.5 mm), 3 mm under its floor.
+  p.add_sphere(2, seed_m, r, rho, Vec3(0.08, 0.004, -0.081));
+  sim.setup();
+  const long long steps = std::llround(0.30 / sim.config().dt);
+  double gap_at_release = 1.0, gap_held = 1.0;
+  Vec3 at_site[2];
+  bool released = false;
+  for (long long s = 0; s < steps; ++s) {
+    auto slot = [&](std::int64_t id) {
+      for (std::size_t i = 0; i < p.n_local; ++i)
+        if (p.gid[i] == id) return i;
+      return p.n_local;
+    };
+    const std::size_t a = slot(0), b = slot(1);
+    if (a < p.n_local && b < p.n_local && !released) gap_held = (p.x[a] - p.x[b]).norm() - 2 * r;
+    sim.step();
+    if (s == 0) {
+      const std::size_t c = slot(2);
+      ASSERT_LT(c, p.n_local);
+      EXPECT_LT((p.x[c] - m->refill_sites().spill[0]).norm(), 1e-12);
+      EXPECT_EQ(m->refilled_spilled(), 1);
+    }
+    if (!released && m->local_releases().size() == 2) {
+      released = true;
+      const std::size_t a2 = slot(0), b2 = slot(1);
+      ASSERT_LT(a2, p.n_local);
+      ASSERT_LT(b2, p.n_local);
+      gap_at_release = (p.x[a2] - p.x[b2]).norm() - 2 * r;
+      at_site[0] = p.x[a2];
+      at_site[1] = p.x[b2];
+      EXPECT_EQ(p.v[a2].norm(), 0.0);
+    }
+  }
+  ASSERT_TRUE(released);
+  EXPECT_EQ(m->refilled_released(), 2);
+  EXPECT_EQ(m->refill_parked(), 0);
+  // The pair's gap is the one they had on the hole (one step earlier), to
+  // the round-off of the shift.
+  EXPECT_NEAR(gap_at_release, gap_held, 1e-6);
+  // Near a release site: within ~2 mm (the seeds' offsets from the hole).
+  double best = 1.0;
+  for (const Vec3& s : m->refill_sites().release) best = std::min(best, (at_site[0] - s).norm());
+  EXPECT_LT(best, 2.0 * r + 1e-4);
+  // All three seeds are still in the DEM, inside the box's footprint, and
+  // below the box top after the fall (box top -43.5 mm, sites 4-8 mm above).
+  EXPECT_EQ(p.n_local, 3u);
+  for (std::size_t i = 0; i < p.n_local; ++i) {
+    EXPECT_GT(p.x[i].x(), -0.035);
+    EXPECT_LT(p.x[i].x(), 0.0625);
+    EXPECT_LT(p.x[i].z(), -0.0435) << p.gid[i];
+  }
+}
+
+// Restart (issue 7): the releases recorded before a checkpoint and the
+// refill counters come back with it; without them a restarted run measured
+// only the seeds released after the restart.
+TEST(MeteringScene, ReleasesAndRefillCountsSurviveSaveAndLoad) {
+  auto a = build({});
+  auto* ma = dynamic_cast<MeteringScene*>(a.get());
+  for (int k = 0; k < 3; ++k) {
+    ReleaseEvent e;
+    e.time = 1.25 + 0.04 * k;
+    e.row = k % 2;
+    e.hole = 7 + k;
+    e.gid = 100.0 + k;
+    e.mass = 2.4e-6 + 1e-9 * k;
+    e.x = Vec3(0.07, 0.0008, 0.013 + 1e-4 * k);
+    e.v = Vec3(-0.03, 0.001 * k, 0.18);
+    ma->local_releases().push_back(e);
+  }
+  Scene::State state;
+  a->save_state(state);
+  ASSERT_EQ(state.count("metering.releases"), 1u);
+  EXPECT_EQ(state.at("metering.releases").size(), 33u);
+  auto b = build({});
+  auto* mb = dynamic_cast<MeteringScene*>(b.get());
+  b->load_state(state);
+  ASSERT_EQ(mb->local_releases().size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    const ReleaseEvent& x = ma->local_releases()[k];
+    const ReleaseEvent& y = mb->local_releases()[k];
+    EXPECT_EQ(x.time, y.time);
+    EXPECT_EQ(x.row, y.row);
+    EXPECT_EQ(x.hole, y.hole);
+    EXPECT_EQ(x.gid, y.gid);
+    EXPECT_EQ(x.mass, y.mass);
+    EXPECT_EQ(x.x, y.x);
+    EXPECT_EQ(x.v, y.v);
+  }
+  EXPECT_EQ(state.at("metering.refill").size(), 3u);
+  // A checkpoint without the records (an older version) is refused.
+  Scene::State old = state;
+  old.erase("metering.releases");
+  EXPECT_THROW(b->load_state(old), std::runtime_error);
 }
 
 }  // namespace
