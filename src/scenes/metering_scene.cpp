@@ -184,6 +184,7 @@ void MeteringSuction::end_of_step(Simulation& sim) {
   const double theta = m.plate_angle(t);
   Particles& p = sim.particles;
   const bool refill = sc.refill_enabled();
+  if (refill) sc.refill_begin_step(p, sim.decomposition().comm());
   for (std::size_t i = 0; i < p.n_local; ++i) {
     const Vec3& x = p.x[i];
     if (x.x() >= sc.park_x()) continue;
@@ -246,6 +247,28 @@ namespace {
 constexpr double kRefillMargin = -0.02;  // x its radius
 }  // namespace
 
+void MeteringScene::refill_begin_step(const Particles& p, MPI_Comm comm) {
+  // 4 mm: a hole group placed at a site reaches ~2 mm from it, a seed ~0.9 mm
+  // further; a seed falling from a spill site marks the release site 4 mm
+  // below it busy.
+  constexpr double kClear = 4e-3;
+  MPI_Comm_rank(comm, &refill_rank_);
+  MPI_Comm_size(comm, &refill_ranks_);
+  const std::size_t nr = sites_.release.size(), n = nr + sites_.spill.size();
+  site_busy_local_.assign(n, 0);
+  site_busy_.assign(n, 0);
+  const double z_low = sites_.release.front().z() - kClear;
+  for (std::size_t i = 0; i < p.n_local; ++i) {
+    if (p.x[i].z() < z_low) continue;  // the bed and the box: far below the sites
+    for (std::size_t k = 0; k < n; ++k) {
+      const Vec3& s = k < nr ? sites_.release[k] : sites_.spill[k - nr];
+      if ((p.x[i] - s).squaredNorm() < kClear * kClear) site_busy_local_[k] = 1;
+    }
+  }
+  MPI_Allreduce(site_busy_local_.data(), site_busy_.data(), static_cast<int>(n), MPI_INT, MPI_MAX,
+                comm);
+}
+
 bool MeteringScene::refill_released(Particles& p, std::size_t i, int row, long long crossing,
                                     const Vec3& hole_point) {
   // Row k takes the sites k, k + rows, ...: consecutive crossings of one row
@@ -254,7 +277,12 @@ bool MeteringScene::refill_released(Particles& p, std::size_t i, int row, long l
   const long long nr = static_cast<long long>(rows_.size());
   const long long k = ((crossing * nr + row) % ns + ns) % ns;
   const Vec3 x = p.x[i] + (sites_.release[static_cast<std::size_t>(k)] - hole_point);
-  if (!sphere_free(p, x, p.radius[i], i, kRefillMargin * p.radius[i])) {
+  // Busy: a particle of some rank near the site at the start of this step
+  // (the seeds of this group moved in this step are not in it). Used on
+  // several ranks only: on one rank the exact overlap check below sees every
+  // particle (and the 1-rank sweeps of docs/metering.md were run so).
+  if ((refill_ranks_ > 1 && site_busy_[static_cast<std::size_t>(k)]) ||
+      !sphere_free(p, x, p.radius[i], i, kRefillMargin * p.radius[i])) {
     ++refill_parked_;
     return false;
   }
@@ -266,12 +294,18 @@ bool MeteringScene::refill_released(Particles& p, std::size_t i, int row, long l
 void MeteringScene::refill_spilled(Particles& p, std::size_t i) {
   p.v[i].setZero();
   p.omega[i].setZero();
-  for (const Vec3& s : sites_.spill)
+  const std::size_t nr = sites_.release.size();
+  for (std::size_t k = 0; k < sites_.spill.size(); ++k) {
+    if (static_cast<int>(k % static_cast<std::size_t>(refill_ranks_)) != refill_rank_) continue;
+    if (refill_ranks_ > 1 && site_busy_[nr + k]) continue;  // as in refill_released
+    const Vec3& s = sites_.spill[k];
     if (sphere_free(p, s, p.radius[i], i, 0.05 * p.radius[i])) {
       p.x[i] = s;
+      site_busy_[nr + k] = 1;
       ++refilled_spilled_;
       return;
     }
+  }
   ++refill_parked_;
   p.x[i].x() += park_shift_;
 }

@@ -217,9 +217,15 @@ class MeteringScene : public Scene {
   // release site. False (nothing moved) if the site is not free.
   bool refill_released(Particles& p, std::size_t i, int row, long long crossing,
                        const Vec3& hole_point);
-  // Owned spilled seed i: onto the first free spill site, at rest; parked
-  // out of the domain if none is free.
+  // Owned spilled seed i: onto the first free spill site of this rank's
+  // share (site k with k % ranks == rank, so two ranks never fill one site
+  // in the same step), at rest; parked out of the domain if none is free.
   void refill_spilled(Particles& p, std::size_t i);
+  // Collective, every step before the refills: which sites have a particle
+  // of any rank within 4 mm (a rank sees only its own and its ghosts; the
+  // first 2-rank run put a spilled seed of rank 1 onto a site in rank 0's
+  // slab, onto a seed there: 24 m/s, the speed guard stopped it).
+  void refill_begin_step(const Particles& p, MPI_Comm comm);
   // This rank's counts: released seeds put back, spilled seeds put back,
   // seeds parked because their site was taken.
   long long refilled_released() const { return refilled_released_; }
@@ -243,6 +249,8 @@ class MeteringScene : public Scene {
   RefillSites sites_;
   double box_floor_ = 0, box_back_ = 0;  // spilled: z < floor - r or y > back + r
   long long refilled_released_ = 0, refilled_spilled_ = 0, refill_parked_ = 0;
+  std::vector<int> site_busy_, site_busy_local_;  // release sites, then spill sites
+  int refill_rank_ = 0, refill_ranks_ = 1;
   double seed_mass_mean_ = 0;
   long long scraper_sites_removed_ = 0;
   bool gathered_ = false;
