@@ -79,7 +79,9 @@ metering:
     # on the single-factor text of paper 001 (Figure 7: QI falls above ~1.7
     # kPa from multiples; Q >= 92 % up to 2.16 kPa), docs/metering.md:
     # 0.1 made no multiples (0 of 642 spacings), 0.4 made 50 / 27 % (OC / IC)
-    # at 2.5 kPa, 0.2 makes 13.3 / 5.0 % at 2.5 kPa (60 spacings, no refill).
+    # at 2.5 kPa, 0.2 makes 13.3 / 5.0 % at 2.5 kPa (60 spacings, no refill;
+    # 16.7 / 1.7 % with the refill) and 1.7 / 1.7 % at 1.5 kPa: OC QI peaks
+    # within 1.5-2.0 kPa; IC shows no peak. Table 3 not used (validation).
     leak_fraction: 0.2
   scraper: {clearance: 1.2e-3, length: 6.0e-3, height: 4.0e-3}
   seed_box:
