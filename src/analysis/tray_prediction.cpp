@@ -411,8 +411,10 @@ std::string cell(double v) {
 }
 
 const PaperTable1Row* paper_row_for(double kappa0) {
+  // A run's kappa0 is its filled mass over the tray area (1.2000062 for a
+  // 1.2 target), so match within 0.01 g/cm2: the loadings are 0.3 apart.
   for (const auto& row : paper_table1()) {
-    if (std::abs(row.kappa0 - kappa0) < 1e-6) return &row;
+    if (std::abs(row.kappa0 - kappa0) < 0.01) return &row;
   }
   return nullptr;
 }

@@ -273,6 +273,17 @@ TEST(TrayPrediction, Table1PrinterShowsPaperValues) {
   EXPECT_EQ(paper_table1().size(), 3u);
   EXPECT_DOUBLE_EQ(paper_table1()[0].dem_mean[2], 2.07);
 
+  // A run filled by mass has kappa0 near, not at, its target (seeddem analyze
+  // prints the measured 1.2000062): the paper's row is still found.
+  auto filled = res.table;
+  for (auto& row : filled.rows) row.kappa0 += 6.2e-6;
+  std::ostringstream out_filled;
+  print_table1(out_filled, filled);
+  for (const char* line : {"k0=0.9 paper       6.75", "k0=1.2 paper       3.82",
+                           "k0=1.5 paper       3.29"}) {
+    EXPECT_NE(out_filled.str().find(line), std::string::npos) << line;
+  }
+
   // One run: no fair way (nothing else to fit on), printed as n/a.
   const std::vector<TrayRun> one{runs[0]};
   const auto single = predict_tray(one);
