@@ -219,6 +219,23 @@ struct HoleRun {
   std::size_t released = 0;  // release events (the cut-off)
   double parked_gap = 1.0;   // m, surface gap of the parked pair at the release step
 };
+// Two seeds of the mean size on outer hole 11 at t = 0, moving with it: one
+// on the hole, one touching it behind (the double the leak force can hold).
+// Empties the particle arrays first.
+constexpr int kTestHole = 11;
+void two_seeds_on_hole(MeteringScene& m, Particles& p, int seed_m) {
+  p.n_local = 0;
+  p.resize(0);
+  const double r = 0.5 * 1.673e-3, rho = 976.0, av = 2.5;
+  const Vec3 h0 = m.hole_position(0, kTestHole, 0.0);
+  const double phi = std::atan2(h0.x(), -h0.z());
+  const Vec3 tang(std::cos(phi), 0.0, std::sin(phi));
+  const Vec3 y = Vec3::UnitY();
+  const Vec3 v = av * 0.075 * tang;  // the hole's velocity
+  p.add_sphere(0, seed_m, r, rho, h0 + r * y, v);
+  p.add_sphere(1, seed_m, r, rho, h0 - 2.002 * r * tang + r * y, v);
+}
+
 HoleRun run_hole(double np, double run_time, std::vector<std::string> extra = {});
 int seeds_on_hole(double np, double run_time, std::vector<std::string> extra = {}) {
   return run_hole(np, run_time, std::move(extra)).held;
@@ -230,18 +247,7 @@ HoleRun run_hole(double np, double run_time, std::vector<std::string> extra) {
   auto* m = dynamic_cast<MeteringScene*>(scene.get());
   Simulation& sim = *scene->sim;
   Particles& p = sim.particles;
-  p.n_local = 0;
-  p.resize(0);
-  const int seed_m = sim.materials().index_of("seed");
-  const double r = 0.5 * 1.673e-3, rho = 976.0, av = 2.5;
-  const int hole = 11;
-  const Vec3 h0 = m->hole_position(0, hole, 0.0);
-  const double phi = std::atan2(h0.x(), -h0.z());
-  const Vec3 tang(std::cos(phi), 0.0, std::sin(phi));
-  const Vec3 y = Vec3::UnitY();
-  const Vec3 v = av * 0.075 * tang;  // the hole's velocity
-  p.add_sphere(0, seed_m, r, rho, h0 + r * y, v);
-  p.add_sphere(1, seed_m, r, rho, h0 - 2.002 * r * tang + r * y, v);
+  two_seeds_on_hole(*m, p, sim.materials().index_of("seed"));
   sim.setup();
   const long long steps = std::llround(run_time / sim.config().dt);
   HoleRun out;
@@ -253,7 +259,7 @@ HoleRun run_hole(double np, double run_time, std::vector<std::string> extra) {
         p.x[0].x() >= m->park_x() && p.x[1].x() >= m->park_x())
       out.parked_gap = (p.x[0] - p.x[1]).norm() - p.radius[0] - p.radius[1];
   }
-  const Vec3 h = m->hole_position(0, hole, sim.time());
+  const Vec3 h = m->hole_position(0, kTestHole, sim.time());
   const double reach = m->suction().reach(1.1e-3);
   for (std::size_t i = 0; i < p.n_local; ++i)
     if ((p.x[i] - h).norm() - p.radius[i] < reach) ++out.held;
@@ -338,18 +344,9 @@ TEST(SeedRefill, ReleasedDoubleAndSpilledSeedGoBackIntoTheBox) {
   ASSERT_EQ(m->refill_sites().release.size(), 8u);
   Simulation& sim = *scene->sim;
   Particles& p = sim.particles;
-  p.n_local = 0;
-  p.resize(0);
   const int seed_m = sim.materials().index_of("seed");
-  const double r = 0.5 * 1.673e-3, rho = 976.0, av = 2.5;
-  const int hole = 11;
-  const Vec3 h0 = m->hole_position(0, hole, 0.0);
-  const double phi = std::atan2(h0.x(), -h0.z());
-  const Vec3 tang(std::cos(phi), 0.0, std::sin(phi));
-  const Vec3 y = Vec3::UnitY();
-  const Vec3 v = av * 0.075 * tang;
-  p.add_sphere(0, seed_m, r, rho, h0 + r * y, v);
-  p.add_sphere(1, seed_m, r, rho, h0 - 2.002 * r * tang + r * y, v);
+  const double r = 0.5 * 1.673e-3, rho = 976.0;
+  two_seeds_on_hole(*m, p, seed_m);
   // Spilled: outside the box (x > x_max 62.5 mm), 3 mm under its floor.
   p.add_sphere(2, seed_m, r, rho, Vec3(0.08, 0.004, -0.081));
   sim.setup();
