@@ -156,6 +156,13 @@ void NeighborList::build(const Particles& p, const CellGrid& grid, double skin,
       continue;
     }
     xi[k] = store.find(p.gid[first[k]], p.gid[second[k]]);
+    // A stored spring is a contact that was touching at the last force
+    // evaluation. Marked so, the first evaluation on this list forgets the
+    // spring if the pair has separated meanwhile (the drift of the step that
+    // triggered the rebuild); unmarked, the spring stayed and came back if
+    // the pair touched again before the next rebuild (found in session 5: a
+    // restart, which rebuilds at another step, diverged there).
+    touching[k] = !xi[k].isZero(0.0);
   }
 }
 

@@ -11,6 +11,8 @@
 #include <numbers>
 
 #include "dem_test_util.hpp"
+#include "engine/sphere_pair.hpp"
+#include "neighbor/neighbor_list.hpp"
 
 namespace seeddem {
 namespace {
@@ -256,6 +258,52 @@ TEST(ContactHistory, SurvivesNeighbourListRebuilds) {
   EXPECT_GT(many.rebuilds, 50);
   EXPECT_NEAR(many.jt_over_mu_jn, once.jt_over_mu_jn, 1e-9);
   EXPECT_NEAR(many.slip_after_over_before, once.slip_after_over_before, 1e-9);
+}
+
+TEST(ContactHistory, ForgottenWhenThePairSeparatedBeforeTheRebuild) {
+  // A pair touching at the step before a rebuild whose drift separates it:
+  // its spring is in the store, the new list restores it, and the first
+  // force evaluation (apart) must forget it, so that a new contact starts
+  // from a zero spring. Session 5 found the list restoring the spring with
+  // touching = 0: the evaluation apart kept it and a contact within the
+  // list's lifetime began with the old spring (a restarted metering run,
+  // rebuilt at another step, diverged there within 20 steps).
+  const Mat seed{5e6, 0.25, 1000};
+  MaterialTable mats = two_materials(seed, seed, 0.5, 0.5);
+  mats.finalize();  // the pair coefficients (Simulation does this)
+  const double r = 1e-3, skin = 0.5e-3, dt = 1e-6;
+  Particles p;
+  p.add_sphere(0, 0, r, seed.rho, Vec3(0, 0, 0));
+  p.add_sphere(1, 0, r, seed.rho, Vec3(2 * r + 1e-7, 0, 0));  // 0.1 um apart
+  HistoryStore store;
+  const Vec3 spring(0, 2e-7, 0);
+  store.add(0, 1, spring);
+  store.finalize();
+  CellGrid grid;
+  grid.build(p.x, p.n_local, Vec3::Constant(-0.01), Vec3::Constant(0.01), 2 * r + skin);
+  NeighborList list;
+  list.build(p, grid, skin, store);
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_EQ(list.xi[0], spring);
+  EXPECT_EQ(list.touching[0], 1);  // it was in contact at the last evaluation
+  long long started = 0;
+  double dissipation = 0;
+  auto evaluate = [&] {
+    for (std::size_t i = 0; i < p.n_local; ++i) p.f[i].setZero(), p.torque[i].setZero();
+    const SpherePairView view(p, list);
+    sphere_pair_force<false>(view, 0, mats, dt, RollingModel::none, started, dissipation);
+  };
+  evaluate();  // apart: the spring is forgotten
+  EXPECT_EQ(list.touching[0], 0);
+  EXPECT_EQ(list.xi[0], Vec3::Zero());
+  // Touching again at rest, before any rebuild: a new contact, no tangential
+  // force (with the old spring it was k_t 0.2 um, capped at mu F_n).
+  p.x[1] = Vec3(2 * r - 1e-6, 0, 0);
+  evaluate();
+  EXPECT_EQ(started, 1);
+  EXPECT_GT(p.f[1].x(), 0.0);
+  EXPECT_EQ(p.f[0].y(), 0.0);
+  EXPECT_EQ(p.f[0].z(), 0.0);
 }
 
 }  // namespace
