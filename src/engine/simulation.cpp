@@ -124,9 +124,11 @@ void Simulation::export_history(HistoryStore& pair, HistoryStore& wall) const {
     if (c.touching) wall.add(cp.gid[c.particle], wall_key(c.wall, c.facet), c.xi);
 }
 
-void Simulation::restore_state(double time, long long step, HistoryStore pair, HistoryStore wall) {
+void Simulation::restore_state(double time, long long step, HistoryStore pair, HistoryStore wall,
+                               long long lost) {
   time_ = time;
   step_ = step;
+  counters_.lost_particles = lost;
   restored_pair_history_ = std::move(pair);
   restored_wall_history_ = std::move(wall);
   restored_ = true;

@@ -143,7 +143,10 @@ class Simulation {
   // then keeps the particles' forces and torques as given (the
   // checkpoint's) instead of re-evaluating them.
   void export_history(HistoryStore& pair, HistoryStore& wall) const;
-  void restore_state(double time, long long step, HistoryStore pair, HistoryStore wall);
+  // `lost` particles had left the domain before the checkpoint (this
+  // rank's share of the run's lost_particles).
+  void restore_state(double time, long long step, HistoryStore pair, HistoryStore wall,
+                     long long lost = 0);
 
   // Staged runs (e.g. settle soft, then ramp the stiffness): new materials
   // (same names and order) and a new time step take effect at the next step.

@@ -1197,7 +1197,11 @@ RunState read_checkpoint(MPI_Comm comm, const std::string& path, Simulation& sim
     sim.walls[w].pose = ps;
     if (driven[w]) sim.set_wall_pose(static_cast<int>(w), ps);
   }
-  sim.restore_state(time, step, std::move(stores[0]), std::move(stores[1]));
+  // Particles lost before the checkpoint (they left the domain): counted
+  // on rank 0, so that the run's lost_particles covers the whole run.
+  const long long lost_before =
+      rank == 0 ? read_attr_ll(file, "inserted_particles") - read_attr_ll(file, "particles") : 0;
+  sim.restore_state(time, step, std::move(stores[0]), std::move(stores[1]), lost_before);
 
   RunState state;
   {

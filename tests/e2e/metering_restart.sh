@@ -28,23 +28,35 @@ SET=(--set metering.plate.angular_velocity=10 --set metering.measurement.spacing
   --set output.vtk.enabled=false --set output.snapshot_interval=0.05
   --set output.checkpoint.interval=0.25 --set output.checkpoint.keep=5)
 
-# continues FULL RESTARTED BEFORE NP: the restarted run's releases, spacings
-# and indices are the uninterrupted run's, it counts the BEFORE releases of
-# the checkpoint, and its bed height is within 0.1 %. On another rank count
+# continues FULL RESTARTED BEFORE NP LOST: the restarted run's releases,
+# spacings and indices are the uninterrupted run's, it counts the BEFORE
+# releases and the LOST particles of the checkpoint, and its bed height is
+# within 0.1 %. On another rank count
 # the refill's count may differ: one rank checks a site's overlaps exactly,
 # several use the collective busy mask (docs/metering.md, 2-rank run).
 continues() {
-  $PY - "$1" "$2" "$3" "$4" <<'EOF2'
+  $PY - "$1" "$2" "$3" "$4" "$5" <<'EOF2'
 import json, sys
 a, b = (json.load(open(p))["metrics"] for p in sys.argv[1:3])
 before = int(sys.argv[3])
 keys = ["seeds_released"] + (["seeds_refilled_released"] if sys.argv[4] == "2" else []) + [
     "row_%s_%s" % (r, k) for r in ("OC", "IC")
     for k in ("seeds_measured", "spacings", "QI_percent", "MI_percent", "multiple_index_percent")]
-bad = [(k, a.get(k), b.get(k)) for k in keys if k not in a or a.get(k) != b.get(k)]
+# A row that measured no spacing has no indices (at 10 rad/s the outer row
+# may catch nothing); at least one row must have them.
+bad = [(k, a.get(k), b.get(k)) for k in keys if a.get(k) != b.get(k)]
+if not any(a.get("row_%s_QI_percent" % r) is not None for r in ("OC", "IC")):
+    bad.append(("spacings of either row", 0, 0))
 dz = abs(b["mean_height_m"] / a["mean_height_m"] - 1)
-print("%g seeds released (%d before the checkpoint), QI OC %g IC %g, mean height %.2e off%s" % (
-    b["seeds_released"], before, b["row_OC_QI_percent"], b["row_IC_QI_percent"], dz,
+# lost_particles covers the whole run: at least the checkpoint's, and near
+# the uninterrupted run's (the flows part after the restart).
+la, lb, lc = a["lost_particles"], b["lost_particles"], int(sys.argv[5])
+# (On another rank count the refill parks other seeds: only the first.)
+if not (lb >= lc and (sys.argv[4] != "2" or abs(lb - la) <= max(3, 0.2 * la))):
+    bad.append(("lost_particles (checkpoint %d)" % lc, la, lb))
+print("%g seeds released (%d before the checkpoint), QI OC %s IC %s, lost %g (%d before), "
+      "mean height %.2e off%s" % (
+    b["seeds_released"], before, b.get("row_OC_QI_percent"), b.get("row_IC_QI_percent"), lb, lc, dz,
     "; differ: %s = %r vs %r" % bad[0] if bad else ""))
 sys.exit(0 if not bad and before > 0 and dz < 1e-3 else 1)
 EOF2
@@ -68,6 +80,10 @@ BEFORE=$($PY -c "
 import h5py, sys
 print(h5py.File(sys.argv[1], 'r')['state/scene/metering.releases'].shape[0] // 11)" \
   "$WORK/full/checkpoints/$MID" 2>/dev/null || echo 0)
+LOST=$($PY -c "
+import h5py, sys
+a = h5py.File(sys.argv[1], 'r').attrs
+print(int(a['inserted_particles']) - int(a['particles']))" "$WORK/full/checkpoints/$MID" 2>/dev/null || echo -1)
 
 # --- same rank count, then 1 rank from the 2-rank checkpoint ------------------
 for np in 2 1; do
@@ -75,7 +91,7 @@ for np in 2 1; do
   cp "$WORK/full/checkpoints/$MID" "$WORK/np$np/checkpoints/"
   if timeout 300 mpirun -np "$np" "$SEEDDEM" run "$IN" "${SET[@]}" --quiet --out "$WORK/np$np" \
     --restart "$WORK/np$np/results.h5" >"$WORK/np$np.out" 2>&1; then
-    if msg=$(continues "$WORK/full/summary.json" "$WORK/np$np/summary.json" "$BEFORE" "$np"); then
+    if msg=$(continues "$WORK/full/summary.json" "$WORK/np$np/summary.json" "$BEFORE" "$np" "$LOST"); then
       e2e_pass "metering restart on $np rank(s) from $MID: $msg"
     else
       e2e_fail "metering restart on $np rank(s) from $MID: $msg"
