@@ -6,8 +6,8 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -487,14 +487,14 @@ void write_shape_table(MPI_Comm comm, hid_t loc, const ShapeTable& table, double
                          "sphere_offset)"));
   const hsize_t me_s = rank == 0 ? ns : 0, me_s1 = rank == 0 ? ns + 1 : 0,
                 me_p = rank == 0 ? np : 0;
-  write_rows(g, "semi_axes", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, axes.data(), ns, 0, me_s, 3, 0,
-             "m", bytes);
-  write_rows(g, "bounding_radius", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, bound.data(), ns, 0, me_s,
-             1, 0, "m", bytes);
+  write_rows(g, "semi_axes", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, axes.data(), ns, 0, me_s, 3, 0, "m",
+             bytes);
+  write_rows(g, "bounding_radius", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, bound.data(), ns, 0, me_s, 1,
+             0, "m", bytes);
   write_rows(g, "volume", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, volume.data(), ns, 0, me_s, 1, 0,
              "m^3", bytes);
-  write_rows(g, "sphere_start", H5T_NATIVE_INT64, H5T_STD_I64LE, start.data(), ns + 1, 0, me_s1,
-             1, 0, "-", bytes);
+  write_rows(g, "sphere_start", H5T_NATIVE_INT64, H5T_STD_I64LE, start.data(), ns + 1, 0, me_s1, 1,
+             0, "-", bytes);
   write_rows(g, "sphere_offset", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, offset.data(), np, 0, me_p, 3,
              0, "m", bytes);
   write_rows(g, "sphere_radius", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, radius.data(), np, 0, me_p, 1,
@@ -517,9 +517,8 @@ ShapeTable read_shape_table(hid_t loc) {
   read_rows(g.get(), "sphere_offset", H5T_NATIVE_DOUBLE, 0, all, offset);
   read_rows(g.get(), "sphere_radius", H5T_NATIVE_DOUBLE, 0, all, radius);
   const std::size_t ns = bound.size();
-  if (names.size() != ns || kinds.size() != ns || axes.size() != 3 * ns ||
-      start.size() != ns + 1 || static_cast<std::size_t>(start[ns]) != radius.size() ||
-      offset.size() != 3 * radius.size())
+  if (names.size() != ns || kinds.size() != ns || axes.size() != 3 * ns || start.size() != ns + 1 ||
+      static_cast<std::size_t>(start[ns]) != radius.size() || offset.size() != 3 * radius.size())
     throw OutputError("/shapes: inconsistent shape table");
   for (std::size_t s = 0; s < ns; ++s) {
     Shape sh;
@@ -909,8 +908,8 @@ void write_checkpoint(MPI_Comm comm, const std::string& path, const Simulation& 
         }
         write_rows(g, "q", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, q.data(), T, O, M, 4, 0, nullptr,
                    &bytes);
-        write_rows(g, "angmom", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.angmom.data()->data(), T, O,
-                   M, 3, 0, nullptr, &bytes);
+        write_rows(g, "angmom", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.angmom.data()->data(), T, O, M,
+                   3, 0, nullptr, &bytes);
         write_rows(g, "inv_inertia_body", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE,
                    p.inv_inertia_body.data()->data(), T, O, M, 3, 0, nullptr, &bytes);
       }
@@ -1152,8 +1151,7 @@ RunState read_checkpoint(MPI_Comm comm, const std::string& path, Simulation& sim
         {"angmom", &p.angmom}, {"inv_inertia_body", &p.inv_inertia_body}};
     for (const auto& [name, vec] : body) {
       read_rows(g.get(), name, H5T_NATIVE_DOUBLE, lo, n, buf);
-      for (hsize_t k = 0; k < n; ++k)
-        (*vec)[k] = Vec3(buf[3 * k], buf[3 * k + 1], buf[3 * k + 2]);
+      for (hsize_t k = 0; k < n; ++k) (*vec)[k] = Vec3(buf[3 * k], buf[3 * k + 1], buf[3 * k + 2]);
     }
   }
 
