@@ -75,15 +75,14 @@ if [ -z "$MID" ]; then
   e2e_fail "the uninterrupted run wrote two checkpoints" "$(ls "$WORK/full/checkpoints" 2>&1)"
   e2e_finish
 fi
-# Releases in the checkpoint (11 values each, MeteringScene::save_state).
-BEFORE=$($PY -c "
+# Releases (11 values each, MeteringScene::save_state) and lost particles
+# (inserted minus present) in the checkpoint: one read of the file.
+read -r BEFORE LOST < <($PY -c "
 import h5py, sys
-print(h5py.File(sys.argv[1], 'r')['state/scene/metering.releases'].shape[0] // 11)" \
-  "$WORK/full/checkpoints/$MID" 2>/dev/null || echo 0)
-LOST=$($PY -c "
-import h5py, sys
-a = h5py.File(sys.argv[1], 'r').attrs
-print(int(a['inserted_particles']) - int(a['particles']))" "$WORK/full/checkpoints/$MID" 2>/dev/null || echo -1)
+f = h5py.File(sys.argv[1], 'r')
+print(f['state/scene/metering.releases'].shape[0] // 11,
+      int(f.attrs['inserted_particles']) - int(f.attrs['particles']))" \
+  "$WORK/full/checkpoints/$MID" 2>/dev/null || echo 0 -1)
 
 # --- same rank count, then 1 rank from the 2-rank checkpoint ------------------
 for np in 2 1; do
