@@ -128,8 +128,9 @@ void MeteringSuction::post_force(Simulation& sim) {
   Particles& p = sim.particles;
   if (t >= m.start_time) {
     double reach_max = 0, r_row_max = 0;
-    for (const MeteringRow& row : sc.rows()) {
-      reach_max = std::max(reach_max, m.reach(row.hole_diameter));
+    for (std::size_t k = 0; k < sc.rows().size(); ++k) {
+      const MeteringRow& row = sc.rows()[k];
+      reach_max = std::max(reach_max, sc.suction(static_cast<int>(k)).reach(row.hole_diameter));
       r_row_max = std::max(r_row_max, row.radius);
     }
     const double theta = m.plate_angle(t);
@@ -141,7 +142,8 @@ void MeteringSuction::post_force(Simulation& sim) {
       const double phi = std::atan2(x.x(), -x.z());
       for (std::size_t k = 0; k < sc.rows().size(); ++k) {
         const MeteringRow& row = sc.rows()[k];
-        if (std::abs(rho - row.radius) > r + m.reach(row.hole_diameter)) continue;
+        const double reach = sc.suction(static_cast<int>(k)).reach(row.hole_diameter);
+        if (std::abs(rho - row.radius) > r + reach) continue;
         const double pitch = 2.0 * kPi / row.holes;
         long long h = std::llround((phi - row.phase - theta) / pitch);
         h = ((h % row.holes) + row.holes) % row.holes;
@@ -151,7 +153,7 @@ void MeteringSuction::post_force(Simulation& sim) {
         const Vec3 d = hp - x;
         const double dist = d.norm();
         const double gap = dist - r;
-        if (gap >= m.reach(row.hole_diameter) || dist <= 0) continue;
+        if (gap >= reach || dist <= 0) continue;
         const int g = sc.hole_offset(static_cast<int>(k)) + static_cast<int>(h);
         cand_.push_back({i, static_cast<int>(k), g, gap, d / dist});
         if (gap < local_min_loc_[g].gap) local_min_loc_[g] = {gap, static_cast<int>(p.gid[i])};
@@ -164,13 +166,14 @@ void MeteringSuction::post_force(Simulation& sim) {
                 sim.decomposition().comm());
   for (const Candidate& c : cand_) {
     const double d = sc.rows()[c.row].hole_diameter;
-    const double w = m.profile(c.gap, d);
-    double force = m.sealed_force(d) * w;
+    const SuctionModel& mr = sc.suction(c.row);
+    const double w = mr.profile(c.gap, d);
+    double force = mr.sealed_force(d) * w;
     if (global_min_loc_[c.hole].gid != static_cast<int>(p.gid[c.particle])) {
       // Assumption 4: the sealed hole's remaining flow and its leak.
-      const double w_min = m.profile(global_min_loc_[c.hole].gap, d);
-      force =
-          m.sealed_force(d) * (w * (1.0 - w_min) + m.leak(d) * m.leak_profile(c.gap, d) * w_min);
+      const double w_min = mr.profile(global_min_loc_[c.hole].gap, d);
+      force = mr.sealed_force(d) *
+              (w * (1.0 - w_min) + mr.leak(d) * mr.leak_profile(c.gap, d) * w_min);
     }
     p.f[c.particle] += force * c.to_hole;  // assumption 2
   }
@@ -197,7 +200,7 @@ void MeteringSuction::end_of_step(Simulation& sim) {
     const double phi = std::atan2(x.x(), -x.z());
     for (std::size_t k = 0; k < sc.rows().size(); ++k) {
       const MeteringRow& row = sc.rows()[k];
-      const double reach = m.reach(row.hole_diameter);
+      const double reach = sc.suction(static_cast<int>(k)).reach(row.hole_diameter);
       if (x.y() > r + reach || std::abs(rho - row.radius) > r + reach) continue;
       const double pitch = 2.0 * kPi / row.holes;
       long long h = std::llround((phi - row.phase - theta) / pitch);
@@ -386,6 +389,16 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
     if (r.holes < 1) rn.fail("holes", "must be >= 1");
     r.phase = rn.number("phase", 0.0) * kDeg;
     r.scraper_angle = rn.in_range("scraper_angle", -180.0, 180.0, false, false) * kDeg;
+    // The row's own free parameters of the suction model (default: the
+    // scene-wide metering.suction ones).
+    SuctionModel rs = suction_;
+    if (auto s = rn.optional_child("suction")) {
+      rs.range_factor = s->positive("range_factor", suction_.range_factor);
+      rs.leak_fraction =
+          s->in_range("leak_fraction", suction_.leak_fraction, 0.0, 1.0, false, false);
+      rs.leak_range_factor = s->positive("leak_range_factor", suction_.leak_range_factor);
+      s->finish();
+    }
     // A hole at least as wide as the smallest seed swallows it.
     if (r.hole_diameter >= d_min)
       rn.fail("hole_diameter", "hole " + fmt(r.hole_diameter * 1e3, " mm") +
@@ -396,6 +409,7 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
               "the hole circle does not fit on the plate (diameter " + fmt(diameter, " m") + ")");
     rn.finish();
     rows_.push_back(r);
+    row_suction_.push_back(rs);
   }
   if (rows_.empty() || rows_.size() > 2) mt.fail("rows", "give one or two rows of holes");
   offsets_ = {0};
@@ -768,12 +782,17 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
   derived.push_back({"belt speed", fmt(belt_speed_, " m/s")});
   derived.push_back({"hole speed (row 0)", fmt(av * rows_[0].radius, " m/s")});
   derived.push_back({"eq. (13) minimum pressure", fmt(bal.P_min, " Pa")});
-  for (const MeteringRow& r : rows_)
+  for (std::size_t k = 0; k < rows_.size(); ++k) {
+    const MeteringRow& r = rows_[k];
+    const SuctionModel& m = row_suction_[k];
     derived.push_back({"suction on a sealed hole, row " + r.name,
-                       fmt(suction_.sealed_force(r.hole_diameter) * 1e3, " mN") + " (" +
-                           fmt(suction_.sealed_force(r.hole_diameter) / (seed_mass_mean_ * 9.81)) +
-                           " x weight), reach " +
-                           fmt(suction_.reach(r.hole_diameter) * 1e3, " mm")});
+                       fmt(m.sealed_force(r.hole_diameter) * 1e3, " mN") + " (" +
+                           fmt(m.sealed_force(r.hole_diameter) / (seed_mass_mean_ * 9.81)) +
+                           " x weight), reach " + fmt(m.reach(r.hole_diameter) * 1e3, " mm") +
+                           "; range_factor " + fmt(m.range_factor) + ", leak_fraction " +
+                           fmt(m.leak_fraction) + ", leak_range_factor " +
+                           fmt(m.leak_range_factor)});
+  }
   derived.push_back({"settled bed top (estimate)", fmt(settled_top_, " m")});
   derived.push_back({"fill sites left empty (inside a scraper)",
                      std::to_string(scraper_sites_removed_) + " (rank 0)"});
@@ -926,6 +945,10 @@ std::map<std::string, double> MeteringScene::metrics() const {
       u.push_back(l.x - belt_speed_ * l.time);  // position on the belt
       mass += e.mass;
     }
+    // The suction parameters this row ran with (its overrides, if any).
+    m[p + "suction_range_factor"] = row_suction_[k].range_factor;
+    m[p + "suction_leak_fraction"] = row_suction_[k].leak_fraction;
+    m[p + "suction_leak_range_factor"] = row_suction_[k].leak_range_factor;
     m[p + "seeds_measured"] = static_cast<double>(u.size());
     m[p + "seed_mass_g"] = mass * 1e3;
     row_mass.push_back(mass);

@@ -74,7 +74,10 @@
 //      leak_range_factor = range_factor this is the single-range model of
 //      the first version. range_factor, leak_fraction (and efficiency) are
 //      the model's free parameters, calibrated against paper 001's
-//      single-factor results only (docs/metering.md).
+//      single-factor results only (docs/metering.md). A row may override
+//      them (`rows[k].suction`): the per-row values then stand for what
+//      differs between the rows in the device and is not modelled (the bed
+//      over each row, the stirring wheel, each row's cleaning device).
 //   5. Only holes inside the vacuum sector [start, cut-off] pull.
 #include <mpi.h>
 
@@ -188,7 +191,12 @@ class MeteringScene : public Scene {
 
   // For the fix and the tests.
   const std::vector<MeteringRow>& rows() const { return rows_; }
+  // The scene-wide model (vacuum sector, NP, CA, plate angle) and the one
+  // row k's holes pull with: the scene-wide one with the row's own
+  // `rows[k].suction` overrides of the free parameters (range_factor,
+  // leak_fraction, leak_range_factor), if any.
   const SuctionModel& suction() const { return suction_; }
+  const SuctionModel& suction(int row) const { return row_suction_[row]; }
   const DropModel& drop() const { return drop_; }
   const TransitScatter& scatter() const { return scatter_; }
   double belt_speed() const { return belt_speed_; }
@@ -238,6 +246,7 @@ class MeteringScene : public Scene {
   std::vector<MeteringRow> rows_;
   std::vector<int> offsets_;
   SuctionModel suction_;
+  std::vector<SuctionModel> row_suction_;  // per row: suction_ with the row's overrides
   DropModel drop_;
   TransitScatter scatter_;
   double belt_speed_ = 0, spacing_ = 0.045;

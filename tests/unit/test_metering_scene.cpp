@@ -289,6 +289,34 @@ TEST(MeteringScene, SecondSeedOnAHoleHeldAtHighPressureNotAtLow) {
   EXPECT_LT(r.parked_gap, 1.0);    // the release step was seen
 }
 
+// A row's own suction parameters (rows[k].suction) act on that row only: the
+// outer row's double of the test above falls at 2.5 kPa when the outer row's
+// leak_fraction is 0, and stays when only the inner row's is. The scene-wide
+// values are the default of every key.
+TEST(MeteringScene, PerRowSuctionParametersActOnTheirRowOnly) {
+  {
+    auto scene = build({"metering.rows.1.suction.leak_fraction=0.35",
+                        "metering.rows.1.suction.range_factor=0.3"});
+    auto* m = dynamic_cast<MeteringScene*>(scene.get());
+    ASSERT_NE(m, nullptr);
+    EXPECT_DOUBLE_EQ(m->suction(0).leak_fraction, m->suction().leak_fraction);
+    EXPECT_DOUBLE_EQ(m->suction(0).range_factor, m->suction().range_factor);
+    EXPECT_DOUBLE_EQ(m->suction(1).leak_fraction, 0.35);
+    EXPECT_DOUBLE_EQ(m->suction(1).range_factor, 0.3);
+    EXPECT_DOUBLE_EQ(m->suction(1).leak_range_factor, m->suction().leak_range_factor);
+    // Not a free parameter: the row's model keeps the scene's NP and CA.
+    EXPECT_DOUBLE_EQ(m->suction(1).pressure, m->suction().pressure);
+    EXPECT_DOUBLE_EQ(m->suction(1).cone_angle, m->suction().cone_angle);
+  }
+  EXPECT_EQ(seeds_on_hole(2500.0, 0.1, {"metering.rows.0.suction.leak_fraction=0"}), 1);
+  EXPECT_EQ(seeds_on_hole(2500.0, 0.1, {"metering.rows.1.suction.leak_fraction=0"}), 2);
+  // Bad values and unknown keys name the row's key.
+  const std::string e = error_of({"metering.rows.1.suction.leak_fraction=1.5"});
+  EXPECT_NE(e.find("rows.1.suction.leak_fraction"), std::string::npos) << e;
+  const std::string u = error_of({"metering.rows.0.suction.pressure=2000"});
+  EXPECT_NE(u.find("rows.0.suction.pressure"), std::string::npos) << u;
+}
+
 // Issue 7, refill (seed_refill.hpp): the crossing index counts the holes of
 // a row in the order they pass the cut-off, over revolutions, so the refill
 // cycles through its sites.
