@@ -172,8 +172,8 @@ void MeteringSuction::post_force(Simulation& sim) {
     if (global_min_loc_[c.hole].gid != static_cast<int>(p.gid[c.particle])) {
       // Assumption 4: the sealed hole's remaining flow and its leak.
       const double w_min = mr.profile(global_min_loc_[c.hole].gap, d);
-      force = mr.sealed_force(d) *
-              (w * (1.0 - w_min) + mr.leak(d) * mr.leak_profile(c.gap, d) * w_min);
+      force =
+          mr.sealed_force(d) * (w * (1.0 - w_min) + mr.leak(d) * mr.leak_profile(c.gap, d) * w_min);
     }
     p.f[c.particle] += force * c.to_hole;  // assumption 2
   }
@@ -389,6 +389,7 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
     if (r.holes < 1) rn.fail("holes", "must be >= 1");
     r.phase = rn.number("phase", 0.0) * kDeg;
     r.scraper_angle = rn.in_range("scraper_angle", -180.0, 180.0, false, false) * kDeg;
+    r.scraper_clearance = rn.in_range("scraper_clearance", 0.0, 0.0, 1.0, true, true);
     // The row's own free parameters of the suction model (default: the
     // scene-wide metering.suction ones).
     SuctionModel rs = suction_;
@@ -397,6 +398,7 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
       rs.leak_fraction =
           s->in_range("leak_fraction", suction_.leak_fraction, 0.0, 1.0, false, false);
       rs.leak_range_factor = s->positive("leak_range_factor", suction_.leak_range_factor);
+      rs.efficiency = s->in_range("efficiency", suction_.efficiency, 0.0, 1.0, true, false);
       s->finish();
     }
     // A hole at least as wide as the smallest seed swallows it.
@@ -735,7 +737,8 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
     const Vec3 tang(std::cos(phi), 0, std::sin(phi)), rad(std::sin(phi), 0, -std::cos(phi));
     const Vec3 up = scr_h * Vec3::UnitY();
     for (int side : {+1, -1}) {
-      const Vec3 tip = (r.radius + side * scr_clear) * rad;
+      const double clear = r.scraper_clearance > 0 ? r.scraper_clearance : scr_clear;
+      const Vec3 tip = (r.radius + side * clear) * rad;
       const Vec3 end = tip + scr_len * std::sqrt(0.5) * (tang + side * rad);
       // Upstream face towards the arriving seeds.
       add_quad(w.facets, tip, end, end + up, tip + up, -tang + side * rad);

@@ -96,8 +96,9 @@ struct MeteringRow {
   double radius = 0;         // m, hole-centre circle
   double hole_diameter = 0;  // m, throat
   int holes = 0;
-  double phase = 0;          // rad, angle of hole 0 at t = 0
-  double scraper_angle = 0;  // rad (phi of the gate)
+  double phase = 0;              // rad, angle of hole 0 at t = 0
+  double scraper_angle = 0;      // rad (phi of the gate)
+  double scraper_clearance = 0;  // m, half-width of the gate; 0: metering.scraper.clearance
 };
 
 struct SuctionModel {

@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 #include <mpi.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
 #include <vector>
 
+#include "geometry/wall.hpp"
 #include "scenes/metering_scene.hpp"
 
 namespace {
@@ -295,8 +297,8 @@ TEST(MeteringScene, SecondSeedOnAHoleHeldAtHighPressureNotAtLow) {
 // values are the default of every key.
 TEST(MeteringScene, PerRowSuctionParametersActOnTheirRowOnly) {
   {
-    auto scene = build({"metering.rows.1.suction.leak_fraction=0.35",
-                        "metering.rows.1.suction.range_factor=0.3"});
+    auto scene = build(
+        {"metering.rows.1.suction.leak_fraction=0.35", "metering.rows.1.suction.range_factor=0.3"});
     auto* m = dynamic_cast<MeteringScene*>(scene.get());
     ASSERT_NE(m, nullptr);
     EXPECT_DOUBLE_EQ(m->suction(0).leak_fraction, m->suction().leak_fraction);
@@ -307,6 +309,29 @@ TEST(MeteringScene, PerRowSuctionParametersActOnTheirRowOnly) {
     // Not a free parameter: the row's model keeps the scene's NP and CA.
     EXPECT_DOUBLE_EQ(m->suction(1).pressure, m->suction().pressure);
     EXPECT_DOUBLE_EQ(m->suction(1).cone_angle, m->suction().cone_angle);
+  }
+  {
+    // A row's sealing efficiency scales its F0; its own scraper clearance
+    // sets its gate's half-width (the other row keeps metering.scraper's).
+    auto scene = build(
+        {"metering.rows.1.suction.efficiency=0.5", "metering.rows.1.scraper_clearance=0.9e-3"});
+    auto* m = dynamic_cast<MeteringScene*>(scene.get());
+    ASSERT_NE(m, nullptr);
+    EXPECT_DOUBLE_EQ(m->suction(1).sealed_force(1e-3), 0.5 * m->suction(0).sealed_force(1e-3));
+    for (int k : {0, 1}) {
+      const MeteringRow& r = m->rows()[k];
+      const Wall* gate = nullptr;
+      for (const Wall& w : scene->sim->walls)
+        if (w.name == "scraper_" + r.name) gate = &w;
+      ASSERT_NE(gate, nullptr);
+      // The gate's narrowest point: its two blade tips, on the row's radius
+      // plus and minus the clearance at the scraper angle.
+      const Vec3 on_row(r.radius * std::sin(r.scraper_angle), 0.0,
+                        -r.radius * std::cos(r.scraper_angle));
+      double nearest = 1e9;
+      for (const Facet& f : gate->facets) nearest = std::min(nearest, distance_to_facet(f, on_row));
+      EXPECT_NEAR(nearest, k == 1 ? 0.9e-3 : 1.2e-3, 1e-12) << r.name;
+    }
   }
   EXPECT_EQ(seeds_on_hole(2500.0, 0.1, {"metering.rows.0.suction.leak_fraction=0"}), 1);
   EXPECT_EQ(seeds_on_hole(2500.0, 0.1, {"metering.rows.1.suction.leak_fraction=0"}), 2);
