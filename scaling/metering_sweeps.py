@@ -15,6 +15,10 @@ Every point is `seeddem run INPUT --set ...` into OUT/<NP>_<AV>_<CA>/; a point
 whose summary.json holds metrics is not run again (resume by rerunning).
 Snapshots, VTK and checkpoints are switched off (only summary.json and
 thermo.csv are needed). Runs are serial and niced: the machine is shared.
+Several processes may share one OUT (e.g. one per core): a point being run
+by another live process (OUT/<point>/run.lock holds its pid) is skipped and
+waited for, and OUT/sweeps.csv lists every finished point of every sweep in
+OUT, whichever process ran it.
 Writes OUT/sweeps.csv (one row per point and row of holes); plot it with
 postprocess/metering_sweeps_plot.py (several CSVs, e.g. one per --seed, are
 pooled there).
@@ -41,13 +45,49 @@ def point_name(np_kpa, av, ca):
     return f"NP{np_kpa:g}_AV{av:g}_CA{ca:g}"
 
 
-def run_point(args, np_kpa, av, ca):
-    out = os.path.join(args.out, point_name(np_kpa, av, ca))
+def finished(out):
     summary = os.path.join(out, "summary.json")
-    if os.path.exists(summary):
-        with open(summary) as h:
-            if json.load(h).get("metrics"):
-                return out, 0.0
+    if not os.path.exists(summary):
+        return False
+    with open(summary) as h:
+        return bool(json.load(h).get("metrics"))
+
+
+def take_lock(out):
+    """True if this process may run the point in `out`: no other live process
+    holds its lock (a lock whose pid is gone is stale and taken over)."""
+    os.makedirs(out, exist_ok=True)
+    lock = os.path.join(out, "run.lock")
+    for _ in range(2):
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            try:
+                with open(lock) as h:
+                    pid = int(h.read().strip() or 0)
+                os.kill(pid, 0)
+                return False  # alive: someone else runs it
+            except (ValueError, ProcessLookupError):
+                os.remove(lock)  # stale
+                continue
+            except PermissionError:
+                return False
+        with os.fdopen(fd, "w") as h:
+            h.write(str(os.getpid()))
+        return True
+    return False
+
+
+def run_point(args, np_kpa, av, ca):
+    """Runs one point; returns False if another process is running it."""
+    out = os.path.join(args.out, point_name(np_kpa, av, ca))
+    if finished(out):
+        return True
+    if not args.dry_run and not take_lock(out):
+        return False
+    if finished(out):  # finished between the check and the lock
+        os.remove(os.path.join(out, "run.lock"))
+        return True
     sets = [
         f"metering.vacuum.negative_pressure={np_kpa * 1000:g}",
         f"metering.plate.angular_velocity={av:g}",
@@ -63,14 +103,40 @@ def run_point(args, np_kpa, av, ca):
         cmd += ["--set", s]
     print(" ".join(cmd), flush=True)
     if args.dry_run:
-        return out, 0.0
-    os.makedirs(out, exist_ok=True)
+        return True
     t0 = time.time()
-    with open(os.path.join(out, "run.log"), "w") as log:
-        rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT)
-    if rc != 0:
-        sys.exit(f"{out}: seeddem exited with {rc} (see run.log)")
-    return out, time.time() - t0
+    try:
+        with open(os.path.join(out, "run.log"), "w") as log:
+            rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT)
+        if rc != 0:
+            sys.exit(f"{out}: seeddem exited with {rc} (see run.log)")
+        with open(os.path.join(out, "wall_s.txt"), "w") as h:
+            h.write(f"{time.time() - t0:.1f}\n")
+    finally:
+        os.remove(os.path.join(out, "run.lock"))
+    return True
+
+
+def point_rows(args, sweep, pt, out):
+    with open(os.path.join(out, "summary.json")) as h:
+        m = json.load(h)["metrics"]
+    wall = 0.0
+    if os.path.exists(os.path.join(out, "wall_s.txt")):
+        with open(os.path.join(out, "wall_s.txt")) as h:
+            wall = float(h.read())
+    rows = []
+    for row in ("OC", "IC"):
+        rows.append({
+            "sweep": sweep, "NP_kPa": pt[0], "AV_rad_s": pt[1], "CA_deg": pt[2], "row": row,
+            "seed": args.seed if args.seed is not None else -1,
+            "spacings": m.get(f"row_{row}_spacings", 0),
+            "QI": m.get(f"row_{row}_QI_percent", float("nan")),
+            "MI": m.get(f"row_{row}_MI_percent", float("nan")),
+            "multiple": m.get(f"row_{row}_multiple_index_percent", float("nan")),
+            "CV": m.get(f"row_{row}_precision_CV_percent", float("nan")),
+            "wall_s": wall,
+        })
+    return rows
 
 
 def main():
@@ -88,39 +154,43 @@ def main():
     ap.add_argument("--dry-run", action="store_true")
     args = ap.parse_args()
 
-    rows = []
-    done = set()
+    wanted = []
     for sweep in args.sweep:
         k = list(SWEEPS).index(sweep)
         for pt in SWEEPS[sweep]:
             if args.values and not any(abs(pt[k] - v) < 1e-9 for v in args.values):
                 continue
-            out, wall = run_point(args, *pt)
-            if args.dry_run:
-                continue
-            with open(os.path.join(out, "summary.json")) as h:
-                m = json.load(h)["metrics"]
-            for row in ("OC", "IC"):
-                rows.append({
-                    "sweep": sweep, "NP_kPa": pt[0], "AV_rad_s": pt[1], "CA_deg": pt[2], "row": row,
-                    "seed": args.seed if args.seed is not None else -1,
-                    "spacings": m.get(f"row_{row}_spacings", 0),
-                    "QI": m.get(f"row_{row}_QI_percent", float("nan")),
-                    "MI": m.get(f"row_{row}_MI_percent", float("nan")),
-                    "multiple": m.get(f"row_{row}_multiple_index_percent", float("nan")),
-                    "CV": m.get(f"row_{row}_precision_CV_percent", float("nan")),
-                    "wall_s": round(wall, 1) if pt not in done else 0.0,
-                })
-            done.add(pt)
-            print(f"{point_name(*pt)}: OC QI {rows[-2]['QI']:.1f} MI {rows[-2]['MI']:.1f} "
-                  f"mult {rows[-2]['multiple']:.1f} | IC QI {rows[-1]['QI']:.1f} MI {rows[-1]['MI']:.1f} "
-                  f"mult {rows[-1]['multiple']:.1f}  ({wall:.0f} s)", flush=True)
+            if pt not in wanted:
+                wanted.append(pt)
+    waiting = [pt for pt in wanted if not run_point(args, *pt)]
+    if args.dry_run:
+        return
+    while waiting:  # points other processes are running
+        print("waiting for", ", ".join(point_name(*pt) for pt in waiting), flush=True)
+        time.sleep(20)
+        # Finished, or run here if its process died without finishing it.
+        waiting = [pt for pt in waiting if not run_point(args, *pt)]
+    for pt in wanted:
+        out = os.path.join(args.out, point_name(*pt))
+        r = point_rows(args, "", pt, out)
+        print(f"{point_name(*pt)}: OC QI {r[0]['QI']:.1f} MI {r[0]['MI']:.1f} "
+              f"mult {r[0]['multiple']:.1f} | IC QI {r[1]['QI']:.1f} MI {r[1]['MI']:.1f} "
+              f"mult {r[1]['multiple']:.1f}  ({r[0]['wall_s']:.0f} s)", flush=True)
+    # The CSV: every finished point of every sweep in OUT (the centre point in
+    # each sweep it belongs to), whichever process ran it.
+    rows = []
+    for sweep, pts in SWEEPS.items():
+        for pt in pts:
+            out = os.path.join(args.out, point_name(*pt))
+            if finished(out):
+                rows += point_rows(args, sweep, pt, out)
     if rows:
         path = os.path.join(args.out, "sweeps.csv")
-        with open(path, "w", newline="") as h:
+        with open(path + ".tmp", "w", newline="") as h:
             w = csv.DictWriter(h, fieldnames=list(rows[0].keys()))
             w.writeheader()
             w.writerows(rows)
+        os.replace(path + ".tmp", path)
         print("wrote", path)
 
 
