@@ -19,6 +19,10 @@ inner row IC), with
     level 0): NP runs 9, 10; AV runs 11, 12; CA runs 13, 14; centre runs 15-20
     (mean, with their min-max as bar). These are the CCD data kept for
     validation, not used in the calibration.
+  * the QI peak of each row and sweep as the vertex of a least-squares
+    quadratic through the simulated points (the paper reads its maxima off
+    its curves; its response surface, eq. 18-21, is quadratic too), drawn
+    as a thin line, printed beside the paper's maximum.
 Prints the table simulated vs paper (Table 3 axis runs) to stdout.
 """
 import argparse
@@ -27,6 +31,7 @@ import math
 import os
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -92,6 +97,20 @@ def pool(raw):
     return out
 
 
+def quadratic_peak(xs, ys):
+    """(x, y) of the vertex of the least-squares quadratic through the points,
+    the coefficients, or None if it has no maximum inside [min x, max x]."""
+    if len(xs) < 3:
+        return None
+    c = np.polyfit(xs, ys, 2)
+    if c[0] >= 0:
+        return None
+    xv = -c[1] / (2 * c[0])
+    if not min(xs) <= xv <= max(xs):
+        return None
+    return xv, float(np.polyval(c, xv)), c
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("csv", nargs="+")
@@ -144,6 +163,17 @@ def main():
                       f"{float(r['multiple']):6.1f}  {int(float(r['spacings'])):3d} ({len(r['replicates'])}) | "
                       f"{pq:6.1f}  {pm:5.1f}")
             xm, qm = TEXT[sweep]["QI_max"][row]
+            peak = quadratic_peak(xs, [float(r["QI"]) for r in rs])
+            if peak:
+                xv, yv, c = peak
+                xf = np.linspace(min(xs), max(xs), 60)
+                axes[0][j].plot(xf, np.polyval(c, xf), "-", lw=0.7, color=COLOURS[row], alpha=0.6)
+                axes[0][j].plot([xv], [yv], "^", ms=8, color=COLOURS[row], mfc="none",
+                                label=f"simulated {row} QI peak (quadratic fit)")
+            where = f"at {xm:g}" if xm is not None else "(position not stated)"
+            print(f"{sweep:5s} {row} QI peak of the quadratic fit: "
+                  + (f"{peak[0]:.2f}, {peak[1]:.1f} %" if peak else "none inside the range")
+                  + f" | paper text {qm:.2f} % {where}")
             if xm is not None:
                 axes[0][j].plot([xm], [qm], "*", ms=14, color=COLOURS[row],
                                 label=f"paper text: {row} QI max")
