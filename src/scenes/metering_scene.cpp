@@ -796,6 +796,24 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
                            fmt(m.leak_fraction) + ", leak_range_factor " +
                            fmt(m.leak_range_factor)});
   }
+  {
+    // The modelled drop (not simulated) of a seed leaving row 0 at the
+    // cut-off with its hole's velocity, and how many seeds that keeps out of
+    // the DEM at a time (release rate x drop time): what the transit model
+    // saves in particles (docs/metering.md, "What the scene skips").
+    const MeteringRow& r = rows_[0];
+    const double c = suction_.cutoff_angle;
+    const Vec3 x = plate_point(r.radius, c);
+    const Vec3 v = av * r.radius * Vec3(std::cos(c), 0.0, std::sin(c));
+    const DropModel::Path path = drop_.path(x, v);
+    const double t_drop = path.t1 + path.t2 + path.t3;
+    double rate = 0;
+    for (const MeteringRow& q : rows_) rate += q.holes * av / (2.0 * kPi);
+    derived.push_back({"drop to the belt (row " + r.name + ", modelled)",
+                       fmt(t_drop, " s") + " (flight " + fmt(path.t1, " s") + ", tube " +
+                           fmt(path.t2, " s") + ", fall " + fmt(path.t3, " s") + "); " +
+                           fmt(rate * t_drop) + " seeds in flight at " + fmt(rate, " seeds/s")});
+  }
   derived.push_back({"settled bed top (estimate)", fmt(settled_top_, " m")});
   derived.push_back({"fill sites left empty (inside a scraper)",
                      std::to_string(scraper_sites_removed_) + " (rank 0)"});
