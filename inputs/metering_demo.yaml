@@ -58,8 +58,19 @@ metering:
   rows:
     # R2 = 75 mm, d2 = 1.1 mm; R1 = R2 - l_AD = 67 mm, d1 = 1.0 mm; N = 60.
     # scraper_angle 56 (was 50): above the box's x_max wall top (see seed_box)
-    - {name: outer, radius: 0.075, hole_diameter: 1.1e-3, holes: 60, scraper_angle: 56}
-    - {name: inner, radius: 0.067, hole_diameter: 1.0e-3, holes: 60, phase: 3, scraper_angle: 58}
+    # Per-row calibration (session 6, docs/metering.md "Per-row calibration"):
+    # with one set of suction parameters the inner row was too good (QI 95-100 %
+    # against the paper's 94.58 % maximum at 1.63 kPa, section 3.1). The rows'
+    # own values stand for what differs between them in the device and is not
+    # modelled (the bed over each row, the stirring wheel, each row's cleaning
+    # device). Outer: leak_fraction 0.17 (0.2 doubled too often above 2 kPa).
+    # Inner: its cleaning device set closer (gate half-width 0.92 mm: it knocks
+    # the largest seeds off, 0.85 mm gave MI 39.7 %, 0.96 mm 0 %) and a stronger
+    # leak pull (0.3) for the doubles.
+    - {name: outer, radius: 0.075, hole_diameter: 1.1e-3, holes: 60, scraper_angle: 56,
+       suction: {leak_fraction: 0.17}}
+    - {name: inner, radius: 0.067, hole_diameter: 1.0e-3, holes: 60, phase: 3, scraper_angle: 58,
+       scraper_clearance: 0.92e-3, suction: {leak_fraction: 0.3}}
   cone_angle: 60             # deg, CA
   cone_depth: 0.5e-3         # m, countersink depth h_c (assumed)
   vacuum:

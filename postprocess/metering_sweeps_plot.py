@@ -24,6 +24,12 @@ inner row IC), with
     its curves; its response surface, eq. 18-21, is quadratic too), drawn
     as a thin line, printed beside the paper's maximum.
 Prints the table simulated vs paper (Table 3 axis runs) to stdout.
+If the CSVs hold the CCD corners (`metering_sweeps.py --sweep CCD`), also
+prints them beside Table 3 runs 1-8 and draws a parity plot (simulated
+against Table 3, QI and MI, both rows, every Table 3 point that was
+simulated: corners, axial points, centre) into VALIDATION.png (default
+beside the figure, sweeps_validation.png), with the mean absolute
+difference per index and row.
 """
 import argparse
 import csv
@@ -116,6 +122,7 @@ def main():
     ap.add_argument("csv", nargs="+")
     ap.add_argument("--table3", default=os.path.join(HERE, "..", "tests", "data", "paper001_table3.csv"))
     ap.add_argument("--png")
+    ap.add_argument("--validation-png")
     args = ap.parse_args()
     png = args.png or os.path.join(os.path.dirname(args.csv[0]), "sweeps.png")
     raw = []
@@ -205,6 +212,65 @@ def main():
     handles, labels = axes[0][0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8)
     fig.tight_layout(rect=(0, 0.08, 1, 1))
+    fig.savefig(png, dpi=120)
+    print("wrote", png)
+    validation(sim, t3, args.validation_png or os.path.join(os.path.dirname(png), "sweeps_validation.png"))
+
+
+def validation(sim, t3, png):
+    """Every Table 3 run whose point was simulated: simulated against paper."""
+    def coded(r):
+        out = []
+        for f in FACTORS:
+            key, _, centre, lo, hi = FACTORS[f]
+            out.append(int(round((float(r[key]) - centre) / (hi - centre))))
+        return tuple(out)
+    by_point = {}
+    for r in sim:
+        by_point.setdefault(coded(r), {})[r["row"]] = r
+    corners = [r for r in sim if r["sweep"] == "CCD"]
+    if corners:
+        print("CCD corners (validation): run  NP AV CA  row  sim QI  MI  mult  n | Table 3 QI  MI")
+        for k, run in enumerate(t3[:8]):
+            for row in ("OC", "IC"):
+                r = by_point.get(run["coded"], {}).get(row)
+                if r is None:
+                    continue
+                print(f"  {k + 1:2d}  {run['coded']}  {row}  {float(r['QI']):6.1f} {float(r['MI']):5.1f} "
+                      f"{float(r['multiple']):5.1f} {int(float(r['spacings'])):4d} | "
+                      f"{run[row][0]:6.2f} {run[row][1]:5.2f}")
+    pairs = {(row, i): [] for row in ("OC", "IC") for i in (0, 1)}
+    for run in t3:
+        for row in ("OC", "IC"):
+            r = by_point.get(run["coded"], {}).get(row)
+            if r is None:
+                continue
+            for i, idx in enumerate(("QI", "MI")):
+                pairs[(row, i)].append((run[row][i], float(r[idx]), run["coded"]))
+    if not any(pairs.values()):
+        return
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5))
+    for i, (idx, lim) in enumerate((("QI", (70, 101)), ("MI", (-1, 30)))):
+        ax = axes[i]
+        for row in ("OC", "IC"):
+            pr = pairs[(row, i)]
+            if not pr:
+                continue
+            corner = [p for p in pr if all(p[2])]
+            other = [p for p in pr if not all(p[2])]
+            mad = sum(abs(a - b) for a, b, _ in pr) / len(pr)
+            ax.plot([a for a, _, _ in other], [b for _, b, _ in other], "o", color=COLOURS[row],
+                    mfc="none", label=f"{row}: axial and centre (calibration region)")
+            ax.plot([a for a, _, _ in corner], [b for _, b, _ in corner], "o", color=COLOURS[row],
+                    label=f"{row}: CCD corners (validation only)")
+            print(f"parity {idx} {row}: {len(pr)} Table 3 runs, mean |sim - paper| {mad:.1f} points")
+        ax.plot(lim, lim, "k-", lw=0.8)
+        ax.set_xlim(*lim)
+        ax.set_ylim(*lim)
+        ax.set_xlabel(f"paper 001 Table 3 {idx} (%)")
+        ax.set_ylabel(f"simulated {idx} (%)")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
     fig.savefig(png, dpi=120)
     print("wrote", png)
 

@@ -10,6 +10,8 @@ Sweeps (the paper's, section 3.1):
   NP 0.5 1.0 1.5 2.0 2.5 kPa at AV 2.5 rad/s, CA 60 deg   (Figure 7)
   AV 1.5 2.0 2.5 3.0 3.5 rad/s at NP 1.5 kPa, CA 60 deg   (Figure 8)
   CA 45 60 75 deg at NP 1.5 kPa, AV 2.5 rad/s             (Figure 9)
+  CCD the 8 corners of the CCD (Table 3 runs 1-8; NP 0.5/2.5, AV 1.5/3.5,
+      CA 45/75), validation only, run with --sweep CCD
 The centre point (1.5 kPa, 2.5 rad/s, 60 deg) is run once and shared.
 Every point is `seeddem run INPUT --set ...` into OUT/<NP>_<AV>_<CA>/; a point
 whose summary.json holds metrics is not run again (resume by rerunning).
@@ -38,6 +40,10 @@ SWEEPS = {
     "NP": [(np, 2.5, 60) for np in (0.5, 1.0, 1.5, 2.0, 2.5)],
     "AV": [(1.5, av, 60) for av in (1.5, 2.0, 2.5, 3.0, 3.5)],
     "CA": [(1.5, 2.5, ca) for ca in (45, 60, 75)],
+    # The 8 corners of paper 001's face-centred CCD (Table 3 runs 1-8), off
+    # the sweep axes: the validation runs the calibration never saw. Not in
+    # the default --sweep list.
+    "CCD": [(np_kpa, av, ca) for ca in (45, 75) for av in (1.5, 3.5) for np_kpa in (0.5, 2.5)],
 }
 
 
