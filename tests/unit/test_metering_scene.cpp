@@ -243,6 +243,9 @@ int seeds_on_hole(double np, double run_time, std::vector<std::string> extra = {
   return run_hole(np, run_time, std::move(extra)).held;
 }
 HoleRun run_hole(double np, double run_time, std::vector<std::string> extra) {
+  // The numbers above are for the outer row's leak_fraction 0.2, whatever
+  // the demo input's calibration; `extra` comes later and wins.
+  extra.insert(extra.begin(), "metering.rows.0.suction.leak_fraction=0.2");
   extra.push_back("metering.vacuum.negative_pressure=" + std::to_string(np));
   extra.push_back("metering.plate.start_time=0");
   auto scene = build(extra);
@@ -274,7 +277,7 @@ TEST(MeteringScene, SecondSeedOnAHoleHeldAtHighPressureNotAtLow) {
   EXPECT_EQ(seeds_on_hole(500.0, 0.1), 1);   // the second seed falls off, the first is held
   // It is the leak pull that holds it: without it the second seed falls at
   // 2.5 kPa too.
-  EXPECT_EQ(seeds_on_hole(2500.0, 0.1, {"metering.suction.leak_fraction=0"}), 1);
+  EXPECT_EQ(seeds_on_hole(2500.0, 0.1, {"metering.rows.0.suction.leak_fraction=0"}), 1);
   // A short capture range (the calibrated model) keeps the leak's range.
   EXPECT_EQ(seeds_on_hole(
                 2500.0, 0.1,
@@ -298,10 +301,12 @@ TEST(MeteringScene, SecondSeedOnAHoleHeldAtHighPressureNotAtLow) {
 TEST(MeteringScene, PerRowSuctionParametersActOnTheirRowOnly) {
   {
     auto scene = build(
-        {"metering.rows.1.suction.leak_fraction=0.35", "metering.rows.1.suction.range_factor=0.3"});
+        {"metering.suction.leak_fraction=0.2", "metering.rows.0.suction.leak_fraction=0.11",
+         "metering.rows.1.suction.leak_fraction=0.35", "metering.rows.1.suction.range_factor=0.3"});
     auto* m = dynamic_cast<MeteringScene*>(scene.get());
     ASSERT_NE(m, nullptr);
-    EXPECT_DOUBLE_EQ(m->suction(0).leak_fraction, m->suction().leak_fraction);
+    EXPECT_DOUBLE_EQ(m->suction().leak_fraction, 0.2);  // the scene-wide value stays
+    EXPECT_DOUBLE_EQ(m->suction(0).leak_fraction, 0.11);
     EXPECT_DOUBLE_EQ(m->suction(0).range_factor, m->suction().range_factor);
     EXPECT_DOUBLE_EQ(m->suction(1).leak_fraction, 0.35);
     EXPECT_DOUBLE_EQ(m->suction(1).range_factor, 0.3);
