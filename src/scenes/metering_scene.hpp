@@ -27,7 +27,11 @@
 //     the plate forming a gate around the hole circle at angle phi_s: blade
 //     tips at R +- clearance, each blade running 45 deg away from the row and
 //     downstream. A seed centred on the row passes; seeds displaced radially
-//     (doubles beside the held seed) are pushed off and fall back.
+//     (doubles beside the held seed) are pushed off and fall back. The
+//     clearance may differ per row (the setting of each row's cleaning
+//     device): a gate narrower than a seed knocks it off its hole, so a
+//     close gate removes the largest seeds (docs/metering.md, per-row
+//     calibration).
 //   * Suction: MeteringSuction (a Fix), see below.
 //   * Release and transit: when a hole passes the cut-off angle, every seed
 //     within the suction range of it is removed from the DEM (moved out of
