@@ -250,8 +250,10 @@ def validation(sim, t3, png):
     if not any(pairs.values()):
         return
     fig, axes = plt.subplots(1, 2, figsize=(11, 5))
-    for i, (idx, lim) in enumerate((("QI", (70, 101)), ("MI", (-1, 30)))):
+    for i, idx in enumerate(("QI", "MI")):
         ax = axes[i]
+        vals = [v for row in ("OC", "IC") for a, b, _ in pairs[(row, i)] for v in (a, b)]
+        lim = (min(vals) - 2, max(vals) + 2)  # every point in view, the outliers too
         for row in ("OC", "IC"):
             pr = pairs[(row, i)]
             if not pr:
