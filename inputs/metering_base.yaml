@@ -64,6 +64,10 @@ metering:
     # Inner: its cleaning device set closer (gate half-width 0.92 mm: it knocks
     # the largest seeds off, 0.85 mm gave MI 39.7 %, 0.96 mm 0 %) and a stronger
     # leak pull (0.3) for the doubles.
+    # CAUTION: these values were calibrated on the demo's softened seeds (E
+    # 2.75e6). At this file's E = 2.75e7 the inner gate knocks off many more
+    # seeds (44 of 60 holes filled against 59, docs/metering.md "What the
+    # scene skips"): recalibrate before trusting this file's inner row.
     - {name: outer, radius: 0.075, hole_diameter: 1.1e-3, holes: 60, scraper_angle: 56,
        suction: {leak_fraction: 0.17}}   # 56 (was 50): above the x_max wall top
     - {name: inner, radius: 0.067, hole_diameter: 1.0e-3, holes: 60, phase: 3, scraper_angle: 58,
