@@ -129,9 +129,8 @@ void MeteringSuction::post_force(Simulation& sim) {
   if (t >= m.start_time) {
     double reach_max = 0, r_row_max = 0;
     for (std::size_t k = 0; k < sc.rows().size(); ++k) {
-      const MeteringRow& row = sc.rows()[k];
-      reach_max = std::max(reach_max, sc.suction(static_cast<int>(k)).reach(row.hole_diameter));
-      r_row_max = std::max(r_row_max, row.radius);
+      reach_max = std::max(reach_max, sc.reach(static_cast<int>(k)));
+      r_row_max = std::max(r_row_max, sc.rows()[k].radius);
     }
     const double theta = m.plate_angle(t);
     for (std::size_t i = 0; i < p.n_local; ++i) {
@@ -142,7 +141,7 @@ void MeteringSuction::post_force(Simulation& sim) {
       const double phi = std::atan2(x.x(), -x.z());
       for (std::size_t k = 0; k < sc.rows().size(); ++k) {
         const MeteringRow& row = sc.rows()[k];
-        const double reach = sc.suction(static_cast<int>(k)).reach(row.hole_diameter);
+        const double reach = sc.reach(static_cast<int>(k));
         if (std::abs(rho - row.radius) > r + reach) continue;
         const double pitch = 2.0 * kPi / row.holes;
         long long h = std::llround((phi - row.phase - theta) / pitch);
@@ -200,7 +199,7 @@ void MeteringSuction::end_of_step(Simulation& sim) {
     const double phi = std::atan2(x.x(), -x.z());
     for (std::size_t k = 0; k < sc.rows().size(); ++k) {
       const MeteringRow& row = sc.rows()[k];
-      const double reach = sc.suction(static_cast<int>(k)).reach(row.hole_diameter);
+      const double reach = sc.reach(static_cast<int>(k));
       if (x.y() > r + reach || std::abs(rho - row.radius) > r + reach) continue;
       const double pitch = 2.0 * kPi / row.holes;
       long long h = std::llround((phi - row.phase - theta) / pitch);
@@ -379,6 +378,17 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
   dia.finish();
   seeds.finish();
 
+  // ---- scrapers (before the rows: a row's gate defaults to these) ----
+  double scr_clear = 1.2e-3, scr_len = 6e-3, scr_h = 4e-3;
+  std::string scr_mat = plate_mat;
+  if (auto s = mt.optional_child("scraper")) {
+    scr_clear = s->positive("clearance", scr_clear);
+    scr_len = s->positive("length", scr_len);
+    scr_h = s->positive("height", scr_h);
+    scr_mat = s->string("material", plate_mat);
+    s->finish();
+  }
+
   // ---- rows of holes ----
   for (const InputNode& rn : mt.list("rows")) {
     MeteringRow r;
@@ -389,7 +399,7 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
     if (r.holes < 1) rn.fail("holes", "must be >= 1");
     r.phase = rn.number("phase", 0.0) * kDeg;
     r.scraper_angle = rn.in_range("scraper_angle", -180.0, 180.0, false, false) * kDeg;
-    r.scraper_clearance = rn.in_range("scraper_clearance", 0.0, 0.0, 1.0, true, true);
+    r.scraper_clearance = rn.in_range("scraper_clearance", scr_clear, 0.0, 1.0, true, true);
     // The row's own free parameters of the suction model (default: the
     // scene-wide metering.suction ones).
     SuctionModel rs = suction_;
@@ -412,6 +422,7 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
     rn.finish();
     rows_.push_back(r);
     row_suction_.push_back(rs);
+    row_reach_.push_back(rs.reach(r.hole_diameter));
   }
   if (rows_.empty() || rows_.size() > 2) mt.fail("rows", "give one or two rows of holes");
   offsets_ = {0};
@@ -437,17 +448,6 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
                                      fmt((pa - pb).norm() * 1e3, " mm") +
                                      " apart, their cone mouths need " + fmt(need * 1e3, " mm"));
           }
-  }
-
-  // ---- scrapers ----
-  double scr_clear = 1.2e-3, scr_len = 6e-3, scr_h = 4e-3;
-  std::string scr_mat = plate_mat;
-  if (auto s = mt.optional_child("scraper")) {
-    scr_clear = s->positive("clearance", scr_clear);
-    scr_len = s->positive("length", scr_len);
-    scr_h = s->positive("height", scr_h);
-    scr_mat = s->string("material", plate_mat);
-    s->finish();
   }
 
   // ---- seed box ----
@@ -737,8 +737,7 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
     const Vec3 tang(std::cos(phi), 0, std::sin(phi)), rad(std::sin(phi), 0, -std::cos(phi));
     const Vec3 up = scr_h * Vec3::UnitY();
     for (int side : {+1, -1}) {
-      const double clear = r.scraper_clearance > 0 ? r.scraper_clearance : scr_clear;
-      const Vec3 tip = (r.radius + side * clear) * rad;
+      const Vec3 tip = (r.radius + side * r.scraper_clearance) * rad;
       const Vec3 end = tip + scr_len * std::sqrt(0.5) * (tang + side * rad);
       // Upstream face towards the arriving seeds.
       add_quad(w.facets, tip, end, end + up, tip + up, -tang + side * rad);

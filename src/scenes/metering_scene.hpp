@@ -102,7 +102,7 @@ struct MeteringRow {
   int holes = 0;
   double phase = 0;              // rad, angle of hole 0 at t = 0
   double scraper_angle = 0;      // rad (phi of the gate)
-  double scraper_clearance = 0;  // m, half-width of the gate; 0: metering.scraper.clearance
+  double scraper_clearance = 0;  // m, half-width of the gate (default metering.scraper.clearance)
 };
 
 struct SuctionModel {
@@ -199,9 +199,12 @@ class MeteringScene : public Scene {
   // The scene-wide model (vacuum sector, NP, CA, plate angle) and the one
   // row k's holes pull with: the scene-wide one with the row's own
   // `rows[k].suction` overrides of the free parameters (range_factor,
-  // leak_fraction, leak_range_factor), if any.
+  // leak_fraction, leak_range_factor, efficiency), if any.
   const SuctionModel& suction() const { return suction_; }
   const SuctionModel& suction(int row) const { return row_suction_[row]; }
+  // suction(row).reach of the row's holes, fixed for the run (computed once:
+  // the fix needs it per particle and step).
+  double reach(int row) const { return row_reach_[row]; }
   const DropModel& drop() const { return drop_; }
   const TransitScatter& scatter() const { return scatter_; }
   double belt_speed() const { return belt_speed_; }
@@ -252,6 +255,7 @@ class MeteringScene : public Scene {
   std::vector<int> offsets_;
   SuctionModel suction_;
   std::vector<SuctionModel> row_suction_;  // per row: suction_ with the row's overrides
+  std::vector<double> row_reach_;          // per row: row_suction_[k].reach(hole diameter)
   DropModel drop_;
   TransitScatter scatter_;
   double belt_speed_ = 0, spacing_ = 0.045;
