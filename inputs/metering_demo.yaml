@@ -66,11 +66,12 @@ metering:
     # device). Outer: leak_fraction 0.17 (0.2 doubled too often above 2 kPa).
     # Inner: its cleaning device set closer (gate half-width 0.92 mm: it knocks
     # the largest seeds off, 0.85 mm gave MI 39.7 %, 0.96 mm 0 %) and a stronger
-    # leak pull (0.3) for the doubles.
+    # leak pull (0.3) for the doubles. Its capture_gap_factor 0.6830 (0.683 mm
+    # on its 1.0 mm hole) is range_factor 0.5's end at CA 60, as the outer's.
     - {name: outer, radius: 0.075, hole_diameter: 1.1e-3, holes: 60, scraper_angle: 56,
        suction: {leak_fraction: 0.17}}
     - {name: inner, radius: 0.067, hole_diameter: 1.0e-3, holes: 60, phase: 3, scraper_angle: 58,
-       scraper_clearance: 0.92e-3, suction: {leak_fraction: 0.3}}
+       scraper_clearance: 0.92e-3, suction: {leak_fraction: 0.3, capture_gap_factor: 0.6830}}
   cone_angle: 60             # deg, CA
   cone_depth: 0.5e-3         # m, countersink depth h_c (assumed)
   vacuum:
@@ -83,9 +84,15 @@ metering:
     # only (Figures 7-9 text; Table 3 kept for validation), docs/metering.md.
     # Capture range beyond the seat, x mouth radius: short, because the drag of
     # the sink flow on a seed that does not cover the mouth is < its weight
-    # (docs/metering.md). 2.0 (first model): MI 0 % at NP 0.5 kPa; 0.25: MI 77 /
-    # 27 % (OC / IC); 0.5: MI 10.7 / 19.2 % (paper: M >= 7 %).
-    range_factor: 0.5
+    # (docs/metering.md). As range_factor x mouth radius: 2.0 (first model) MI 0 %
+    # at NP 0.5 kPa; 0.25: MI 77 / 27 % (OC / IC); 0.5: MI 10.7 / 19.2 % (paper:
+    # M >= 7 %). Since session 7 the capture's end is set by the throat, not by
+    # the cone (assumption 3b): capture_gap_factor x hole diameter, the gap
+    # where range_factor 0.5 put it at CA 60 (0.708 mm on the outer 1.1 mm hole;
+    # the inner row's value is in its line). With range_factor the end moved
+    # with CA and made the whole of the outer row's CA effect (CA 45: MI 14.3 %
+    # against the paper's 2.8 %; 6.4 % with the throat-set end, docs/metering.md).
+    capture_gap_factor: 0.6436
     # Range of the leak pull on second seeds of a sealed hole (doubles): the
     # first model's 2.0, which reaches a seed touching the sealing one (gap 1.03 mm).
     leak_range_factor: 2.0

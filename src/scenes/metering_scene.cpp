@@ -52,8 +52,12 @@ double SuctionModel::mouth_radius(double d) const {
   return 0.5 * d + cone_depth * std::tan(0.5 * cone_angle);
 }
 double SuctionModel::seat_gap(double) const { return cone_depth * std::tan(0.5 * cone_angle); }
+double SuctionModel::capture_range(double d) const {
+  if (capture_gap_factor > 0) return capture_gap_factor * d - seat_gap(d);  // assumption 3b
+  return range_factor * mouth_radius(d);                                    // assumption 3
+}
 double SuctionModel::reach(double d) const {
-  return seat_gap(d) + std::max(range_factor, leak_range_factor) * mouth_radius(d);
+  return seat_gap(d) + std::max(capture_range(d), leak_range_factor * mouth_radius(d));
 }
 double SuctionModel::sealed_force(double d) const {
   return efficiency * pressure * kPi * d * d / 4.0;  // assumption 1: NP x throat area
@@ -71,7 +75,7 @@ double quadratic_profile(double gap, double s0, double range) {
 }
 }  // namespace
 double SuctionModel::profile(double gap, double d) const {
-  return quadratic_profile(gap, seat_gap(d), range_factor * mouth_radius(d));  // assumption 3
+  return quadratic_profile(gap, seat_gap(d), capture_range(d));  // assumption 3 (3b)
 }
 double SuctionModel::leak_profile(double gap, double d) const {
   return quadratic_profile(gap, seat_gap(d), leak_range_factor * mouth_radius(d));  // 4
@@ -359,6 +363,11 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
   if (auto s = mt.optional_child("suction")) {
     suction_.efficiency = s->in_range("efficiency", 1.0, 0.0, 1.0, true, false);
     suction_.range_factor = s->positive("range_factor", 2.0);
+    suction_.capture_gap_factor = s->positive("capture_gap_factor", 0.0);
+    if (s->has("range_factor") && s->has("capture_gap_factor"))
+      s->fail("capture_gap_factor",
+              "give either range_factor (capture set by the cone's mouth) or "
+              "capture_gap_factor (set by the throat), not both");
     suction_.leak_fraction = s->in_range("leak_fraction", 0.1, 0.0, 1.0, false, false);
     suction_.leak_range_factor = s->positive("leak_range_factor", suction_.range_factor);
     s->finish();
@@ -405,12 +414,31 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
     SuctionModel rs = suction_;
     if (auto s = rn.optional_child("suction")) {
       rs.range_factor = s->positive("range_factor", suction_.range_factor);
+      rs.capture_gap_factor = s->positive("capture_gap_factor", suction_.capture_gap_factor);
+      // A row's range_factor alone means the cone-set capture for that row.
+      if (s->has("range_factor") && !s->has("capture_gap_factor")) rs.capture_gap_factor = 0;
+      if (s->has("range_factor") && s->has("capture_gap_factor"))
+        s->fail("capture_gap_factor",
+                "give either range_factor (capture set by the cone's mouth) or "
+                "capture_gap_factor (set by the throat), not both");
+      if (s->has("capture_gap_factor") && !(rs.capture_range(r.hole_diameter) > 0))
+        s->fail("capture_gap_factor",
+                "the capture gap " + fmt(rs.capture_gap_factor * r.hole_diameter * 1e3, " mm") +
+                    " is inside the cone's seat s0 = " +
+                    fmt(rs.seat_gap(r.hole_diameter) * 1e3, " mm") + " (cone_depth tan(CA/2))");
       rs.leak_fraction =
           s->in_range("leak_fraction", suction_.leak_fraction, 0.0, 1.0, false, false);
       rs.leak_range_factor = s->positive("leak_range_factor", suction_.leak_range_factor);
       rs.efficiency = s->in_range("efficiency", suction_.efficiency, 0.0, 1.0, true, false);
       s->finish();
     }
+    if (!(rs.capture_range(r.hole_diameter) > 0))
+      mt.child("suction").fail(
+          "capture_gap_factor",
+          "row '" + r.name + "': the capture gap " +
+              fmt(rs.capture_gap_factor * r.hole_diameter * 1e3, " mm") +
+              " is inside the cone's seat s0 = " + fmt(rs.seat_gap(r.hole_diameter) * 1e3, " mm") +
+              " (cone_depth tan(CA/2))");
     // A hole at least as wide as the smallest seed swallows it.
     if (r.hole_diameter >= d_min)
       rn.fail("hole_diameter", "hole " + fmt(r.hole_diameter * 1e3, " mm") +
@@ -787,13 +815,17 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     const MeteringRow& r = rows_[k];
     const SuctionModel& m = row_suction_[k];
-    derived.push_back({"suction on a sealed hole, row " + r.name,
-                       fmt(m.sealed_force(r.hole_diameter) * 1e3, " mN") + " (" +
-                           fmt(m.sealed_force(r.hole_diameter) / (seed_mass_mean_ * 9.81)) +
-                           " x weight), reach " + fmt(m.reach(r.hole_diameter) * 1e3, " mm") +
-                           "; range_factor " + fmt(m.range_factor) + ", leak_fraction " +
-                           fmt(m.leak_fraction) + ", leak_range_factor " +
-                           fmt(m.leak_range_factor)});
+    derived.push_back(
+        {"suction on a sealed hole, row " + r.name,
+         fmt(m.sealed_force(r.hole_diameter) * 1e3, " mN") + " (" +
+             fmt(m.sealed_force(r.hole_diameter) / (seed_mass_mean_ * 9.81)) +
+             " x weight), reach " + fmt(m.reach(r.hole_diameter) * 1e3, " mm") +
+             "; capture to gap " +
+             fmt((m.seat_gap(r.hole_diameter) + m.capture_range(r.hole_diameter)) * 1e3, " mm") +
+             (m.capture_gap_factor > 0 ? " (capture_gap_factor " + fmt(m.capture_gap_factor) + ")"
+                                       : " (range_factor " + fmt(m.range_factor) + ")") +
+             ", leak_fraction " + fmt(m.leak_fraction) + ", leak_range_factor " +
+             fmt(m.leak_range_factor)});
   }
   {
     // The modelled drop (not simulated) of a seed leaving row 0 at the
@@ -967,6 +999,10 @@ std::map<std::string, double> MeteringScene::metrics() const {
     }
     // The suction parameters this row ran with (its overrides, if any).
     m[p + "suction_range_factor"] = row_suction_[k].range_factor;
+    m[p + "suction_capture_gap_factor"] = row_suction_[k].capture_gap_factor;
+    m[p + "suction_capture_gap_mm"] = (row_suction_[k].seat_gap(rows_[k].hole_diameter) +
+                                       row_suction_[k].capture_range(rows_[k].hole_diameter)) *
+                                      1e3;
     m[p + "suction_leak_fraction"] = row_suction_[k].leak_fraction;
     m[p + "suction_leak_range_factor"] = row_suction_[k].leak_range_factor;
     m[p + "seeds_measured"] = static_cast<double>(u.size());

@@ -64,6 +64,15 @@
 //      A seed is captured when the bed pushes it onto the hole, which is
 //      what makes empty holes (misses) possible at low NP and high AV. The
 //      capture range is therefore short (range_factor ~ 0.5, calibrated).
+//   3b. Alternatively (`capture_gap_factor` > 0) the capture ends at a gap
+//      s_c = capture_gap_factor * d from the mouth whatever the cone, so
+//      range = s_c - s0. The drag above is that of the sink flow, and the
+//      sink is set by the throat (NP and the throat area), not by the cone
+//      (docs/metering.md, the CA diagnostic: with range_factor the reach
+//      s0 + range_factor r_m shrinks with CA and makes all of the outer
+//      row's CA effect). CA then acts through the seat s0 (a wider cone
+//      seals a seed further out: w = 1 over a larger gap) and the leak pull
+//      of assumption 4 only.
 //   4. Once the hole is sealed, the flow (and so the pull on every other
 //      seed) drops: the seed with the smallest gap (over all ranks) gets
 //      F0 w(s_min); each other seed gets F0 [w(s) (1 - w_min) + k w_l(s)
@@ -106,11 +115,14 @@ struct MeteringRow {
 };
 
 struct SuctionModel {
-  double pressure = 1500;                    // Pa, NP
-  double efficiency = 1.0;                   // eta
-  double cone_angle = 1.0472;                // rad, CA
-  double cone_depth = 0.5e-3;                // m, h_c
-  double range_factor = 2.0;                 // range = range_factor * r_m
+  double pressure = 1500;      // Pa, NP
+  double efficiency = 1.0;     // eta
+  double cone_angle = 1.0472;  // rad, CA
+  double cone_depth = 0.5e-3;  // m, h_c
+  double range_factor = 2.0;   // range = range_factor * r_m
+  // > 0: the capture ends at the gap capture_gap_factor * d from the mouth
+  // whatever the cone (range = that - s0; assumption 3b); 0: range_factor.
+  double capture_gap_factor = 0;
   double leak_fraction = 0.1;                // k at r_m = r_throat
   double leak_range_factor = 2.0;            // range of w_l = leak_range_factor * r_m
   double start_angle = 0, cutoff_angle = 0;  // rad, vacuum sector
@@ -118,10 +130,11 @@ struct SuctionModel {
   double start_time = 0;                     // s, rotation and vacuum start
 
   double mouth_radius(double hole_diameter) const;
-  double seat_gap(double hole_diameter) const;      // s0
-  double reach(double hole_diameter) const;         // s0 + the larger range
-  double sealed_force(double hole_diameter) const;  // F0
-  double leak(double hole_diameter) const;          // k
+  double seat_gap(double hole_diameter) const;       // s0
+  double capture_range(double hole_diameter) const;  // range of w beyond s0
+  double reach(double hole_diameter) const;          // s0 + the larger range
+  double sealed_force(double hole_diameter) const;   // F0
+  double leak(double hole_diameter) const;           // k
   // Profile w(s) of assumption 3 and the leak profile w_l(s) of 4.
   double profile(double gap, double hole_diameter) const;
   double leak_profile(double gap, double hole_diameter) const;

@@ -65,6 +65,81 @@ TEST(MeteringScene, SuctionProfileAndForce) {
   EXPECT_NEAR(m.plate_angle(0.5), 1.0, 1e-12);
 }
 
+// Assumption 3b: with capture_gap_factor the capture ends at a gap set by
+// the throat (capture_gap_factor x d) whatever the cone; CA then acts through
+// the seat s0 and the leak only. The factor that puts the end where the cone-
+// set model has it at CA 60 (s0 + 0.5 r_m = 0.7080 mm on the 1.1 mm hole)
+// gives the same profile there and keeps that end at CA 45 and 75, where the
+// cone-set end moves (0.5857 mm at 45 deg: 0.5 tan 22.5 + 0.5 (0.55 + 0.5 tan
+// 22.5) mm).
+TEST(MeteringScene, ThroatSetCaptureIsIndependentOfTheCone) {
+  SuctionModel mouth;
+  mouth.cone_angle = 60.0 * kPi / 180.0;
+  mouth.cone_depth = 0.5e-3;
+  mouth.range_factor = 0.5;
+  const double d = 1.1e-3;
+  const double s0_60 = 0.5e-3 * std::tan(kPi / 6);
+  const double end60 = s0_60 + 0.5 * (0.55e-3 + s0_60);
+  EXPECT_NEAR(end60, 0.708013e-3, 1e-9);
+  SuctionModel throat = mouth;
+  throat.capture_gap_factor = end60 / d;
+  for (double s = 0; s < 1.2e-3; s += 1e-5)
+    EXPECT_NEAR(throat.profile(s, d), mouth.profile(s, d), 1e-12) << s;
+  EXPECT_DOUBLE_EQ(throat.reach(d), mouth.reach(d));
+  for (double ca : {45.0, 75.0}) {
+    SuctionModel t = throat, m = mouth;
+    t.cone_angle = m.cone_angle = ca * kPi / 180.0;
+    // The end of the capture stays at 0.708 mm with the throat ...
+    EXPECT_NEAR(t.seat_gap(d) + t.capture_range(d), end60, 1e-15) << ca;
+    EXPECT_GT(t.profile(end60 - 1e-6, d), 0.0) << ca;
+    EXPECT_EQ(t.profile(end60, d), 0.0) << ca;
+    // ... and moves with the cone's mouth without it.
+    EXPECT_NEAR(m.seat_gap(d) + m.capture_range(d),
+                ca == 45.0 ? 0.585660e-3
+                           : 0.5e-3 * std::tan(37.5 * kPi / 180) +
+                                 0.5 * (0.55e-3 + 0.5e-3 * std::tan(37.5 * kPi / 180)),
+                1e-9)
+        << ca;
+    // The seat still moves with CA (a wider cone seals a seed further out)
+    // and so does the leak onto second seeds (a narrow cone concentrates it).
+    EXPECT_EQ(t.profile(t.seat_gap(d), d), 1.0);
+    if (ca == 45.0) {
+      EXPECT_LT(t.profile(s0_60, d), 1.0);
+      EXPECT_GT(t.leak(d), throat.leak(d));
+    } else {
+      EXPECT_EQ(t.profile(s0_60, d), 1.0);
+      EXPECT_LT(t.leak(d), throat.leak(d));
+    }
+  }
+}
+
+TEST(MeteringScene, ThroatSetCaptureInputs) {
+  // A row may choose the throat-set capture; its check and metrics say so.
+  {
+    auto scene = build({"metering.rows.0.suction.capture_gap_factor=0.7"});
+    auto* m = dynamic_cast<MeteringScene*>(scene.get());
+    ASSERT_NE(m, nullptr);
+    EXPECT_DOUBLE_EQ(m->suction(0).capture_gap_factor, 0.7);
+    EXPECT_NEAR(m->suction(0).seat_gap(1.1e-3) + m->suction(0).capture_range(1.1e-3), 0.77e-3,
+                1e-15);
+    const auto metrics = scene->metrics();
+    EXPECT_NEAR(metrics.at("row_OC_suction_capture_gap_mm"), 0.77, 1e-12);
+  }
+  // Both ways of setting the capture in one block: an error naming the key.
+  const std::string both = error_of({"metering.rows.1.suction.range_factor=0.5",
+                                     "metering.rows.1.suction.capture_gap_factor=0.7"});
+  EXPECT_NE(both.find("rows.1.suction.capture_gap_factor"), std::string::npos) << both;
+  EXPECT_NE(both.find("not both"), std::string::npos) << both;
+  const std::string both_scene =
+      error_of({"metering.suction.range_factor=0.5", "metering.suction.capture_gap_factor=0.7"});
+  EXPECT_NE(both_scene.find("metering.suction.capture_gap_factor"), std::string::npos)
+      << both_scene;
+  // A capture gap inside the seat (0.11 mm < s0 = 0.289 mm at CA 60).
+  const std::string seat = error_of({"metering.rows.0.suction.capture_gap_factor=0.1"});
+  EXPECT_NE(seat.find("rows.0.suction.capture_gap_factor"), std::string::npos) << seat;
+  EXPECT_NE(seat.find("inside the cone's seat"), std::string::npos) << seat;
+}
+
 TEST(MeteringScene, WrapAngle) {
   EXPECT_NEAR(wrap_angle(0.0), 0.0, 1e-15);
   EXPECT_NEAR(wrap_angle(2.0 * kPi + 0.3), 0.3, 1e-12);
@@ -278,10 +353,11 @@ TEST(MeteringScene, SecondSeedOnAHoleHeldAtHighPressureNotAtLow) {
   // It is the leak pull that holds it: without it the second seed falls at
   // 2.5 kPa too.
   EXPECT_EQ(seeds_on_hole(2500.0, 0.1, {"metering.rows.0.suction.leak_fraction=0"}), 1);
-  // A short capture range (the calibrated model) keeps the leak's range.
-  EXPECT_EQ(seeds_on_hole(
-                2500.0, 0.1,
-                {"metering.suction.range_factor=0.25", "metering.suction.leak_range_factor=2.0"}),
+  // A short capture (half the calibrated range beyond the seat: its end at
+  // s0 + 0.25 r_m = 0.498 mm, 0.4531 x the 1.1 mm throat) keeps the leak's range.
+  EXPECT_EQ(seeds_on_hole(2500.0, 0.1,
+                          {"metering.suction.capture_gap_factor=0.4531",
+                           "metering.suction.leak_range_factor=2.0"}),
             2);
   // Carried to the cut-off (100 deg, 34 deg on: 0.24 s) the double is
   // released together, a multiple, and parked out of the domain without
@@ -300,16 +376,17 @@ TEST(MeteringScene, SecondSeedOnAHoleHeldAtHighPressureNotAtLow) {
 // values are the default of every key.
 TEST(MeteringScene, PerRowSuctionParametersActOnTheirRowOnly) {
   {
-    auto scene = build(
-        {"metering.suction.leak_fraction=0.2", "metering.rows.0.suction.leak_fraction=0.11",
-         "metering.rows.1.suction.leak_fraction=0.35", "metering.rows.1.suction.range_factor=0.3"});
+    auto scene =
+        build({"metering.suction.leak_fraction=0.2", "metering.rows.0.suction.leak_fraction=0.11",
+               "metering.rows.1.suction.leak_fraction=0.35",
+               "metering.rows.1.suction.capture_gap_factor=0.75"});
     auto* m = dynamic_cast<MeteringScene*>(scene.get());
     ASSERT_NE(m, nullptr);
     EXPECT_DOUBLE_EQ(m->suction().leak_fraction, 0.2);  // the scene-wide value stays
     EXPECT_DOUBLE_EQ(m->suction(0).leak_fraction, 0.11);
-    EXPECT_DOUBLE_EQ(m->suction(0).range_factor, m->suction().range_factor);
+    EXPECT_DOUBLE_EQ(m->suction(0).capture_gap_factor, m->suction().capture_gap_factor);
     EXPECT_DOUBLE_EQ(m->suction(1).leak_fraction, 0.35);
-    EXPECT_DOUBLE_EQ(m->suction(1).range_factor, 0.3);
+    EXPECT_DOUBLE_EQ(m->suction(1).capture_gap_factor, 0.75);
     EXPECT_DOUBLE_EQ(m->suction(1).leak_range_factor, m->suction().leak_range_factor);
     // Not a free parameter: the row's model keeps the scene's NP and CA.
     EXPECT_DOUBLE_EQ(m->suction(1).pressure, m->suction().pressure);
