@@ -12,6 +12,8 @@ Sweeps (the paper's, section 3.1):
   CA 45 60 75 deg at NP 1.5 kPa, AV 2.5 rad/s             (Figure 9)
   CCD the 8 corners of the CCD (Table 3 runs 1-8; NP 0.5/2.5, AV 1.5/3.5,
       CA 45/75), validation only, run with --sweep CCD
+  BENCH the bench verification point of Tables 5-6 (1.63 kPa, 1.5 rad/s,
+      60 deg), validation only, run with --sweep BENCH and several --seed
 The centre point (1.5 kPa, 2.5 rad/s, 60 deg) is run once and shared.
 Every point is `seeddem run INPUT --set ...` into OUT/<NP>_<AV>_<CA>/; a point
 whose summary.json holds metrics is not run again (resume by rerunning).
@@ -44,6 +46,10 @@ SWEEPS = {
     # the sweep axes: the validation runs the calibration never saw. Not in
     # the default --sweep list.
     "CCD": [(np_kpa, av, ca) for ca in (45, 75) for av in (1.5, 3.5) for np_kpa in (0.5, 2.5)],
+    # The paper's bench verification at the optimised parameters (section 3.3,
+    # Tables 5 and 6: NP 1.63 kPa, AV 1.5 rad/s, CA 60 deg); run it with
+    # several --seed values and summarise with postprocess/metering_bench_tables.py.
+    "BENCH": [(1.63, 1.5, 60)],
 }
 
 
@@ -141,6 +147,8 @@ def point_rows(args, sweep, pt, out):
             "multiple": m.get(f"row_{row}_multiple_index_percent", float("nan")),
             "CV": m.get(f"row_{row}_precision_CV_percent", float("nan")),
             "wall_s": wall,
+            "seeds": m.get(f"row_{row}_seeds_measured", float("nan")),
+            "seed_mass_g": m.get(f"row_{row}_seed_mass_g", float("nan")),
         })
     return rows
 
@@ -162,7 +170,9 @@ def main():
 
     wanted = []
     for sweep in args.sweep:
-        k = list(SWEEPS).index(sweep)
+        k = {"NP": 0, "AV": 1, "CA": 2}.get(sweep)
+        if args.values and k is None:
+            sys.exit(f"--values needs a single-factor sweep (NP, AV or CA), not {sweep}")
         for pt in SWEEPS[sweep]:
             if args.values and not any(abs(pt[k] - v) < 1e-9 for v in args.values):
                 continue

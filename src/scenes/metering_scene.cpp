@@ -998,7 +998,9 @@ std::map<std::string, double> MeteringScene::metrics() const {
       mass += e.mass;
     }
     // The suction parameters this row ran with (its overrides, if any).
-    m[p + "suction_range_factor"] = row_suction_[k].range_factor;
+    // range_factor 0: not used, the capture's end is throat-set (capture_gap_factor).
+    m[p + "suction_range_factor"] =
+        row_suction_[k].capture_gap_factor > 0 ? 0.0 : row_suction_[k].range_factor;
     m[p + "suction_capture_gap_factor"] = row_suction_[k].capture_gap_factor;
     m[p + "suction_capture_gap_mm"] = (row_suction_[k].seat_gap(rows_[k].hole_diameter) +
                                        row_suction_[k].capture_range(rows_[k].hole_diameter)) *
