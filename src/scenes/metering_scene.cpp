@@ -56,8 +56,12 @@ double SuctionModel::capture_range(double d) const {
   if (capture_gap_factor > 0) return capture_gap_factor * d - seat_gap(d);  // assumption 3b
   return range_factor * mouth_radius(d);                                    // assumption 3
 }
+double SuctionModel::leak_range(double d) const {
+  if (leak_gap_factor > 0) return leak_gap_factor * d - seat_gap(d);  // assumption 4b
+  return leak_range_factor * mouth_radius(d);                         // assumption 4
+}
 double SuctionModel::reach(double d) const {
-  return seat_gap(d) + std::max(capture_range(d), leak_range_factor * mouth_radius(d));
+  return seat_gap(d) + std::max(capture_range(d), leak_range(d));
 }
 double SuctionModel::sealed_force(double d) const {
   return efficiency * pressure * kPi * d * d / 4.0;  // assumption 1: NP x throat area
@@ -78,7 +82,7 @@ double SuctionModel::profile(double gap, double d) const {
   return quadratic_profile(gap, seat_gap(d), capture_range(d));  // assumption 3 (3b)
 }
 double SuctionModel::leak_profile(double gap, double d) const {
-  return quadratic_profile(gap, seat_gap(d), leak_range_factor * mouth_radius(d));  // 4
+  return quadratic_profile(gap, seat_gap(d), leak_range(d));  // assumption 4 (4b)
 }
 double SuctionModel::plate_angle(double t) const {
   return angular_velocity * std::max(0.0, t - start_time);
@@ -370,6 +374,11 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
               "capture_gap_factor (set by the throat), not both");
     suction_.leak_fraction = s->in_range("leak_fraction", 0.1, 0.0, 1.0, false, false);
     suction_.leak_range_factor = s->positive("leak_range_factor", suction_.range_factor);
+    suction_.leak_gap_factor = s->positive("leak_gap_factor", 0.0);
+    if (s->has("leak_range_factor") && s->has("leak_gap_factor"))
+      s->fail("leak_gap_factor",
+              "give either leak_range_factor (leak range set by the cone's mouth) or "
+              "leak_gap_factor (set by the throat), not both");
     s->finish();
   }
 
@@ -429,6 +438,17 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
       rs.leak_fraction =
           s->in_range("leak_fraction", suction_.leak_fraction, 0.0, 1.0, false, false);
       rs.leak_range_factor = s->positive("leak_range_factor", suction_.leak_range_factor);
+      rs.leak_gap_factor = s->positive("leak_gap_factor", suction_.leak_gap_factor);
+      if (s->has("leak_range_factor") && !s->has("leak_gap_factor")) rs.leak_gap_factor = 0;
+      if (s->has("leak_range_factor") && s->has("leak_gap_factor"))
+        s->fail("leak_gap_factor",
+                "give either leak_range_factor (leak range set by the cone's mouth) or "
+                "leak_gap_factor (set by the throat), not both");
+      if (s->has("leak_gap_factor") && !(rs.leak_range(r.hole_diameter) > 0))
+        s->fail("leak_gap_factor",
+                "the leak gap " + fmt(rs.leak_gap_factor * r.hole_diameter * 1e3, " mm") +
+                    " is inside the cone's seat s0 = " +
+                    fmt(rs.seat_gap(r.hole_diameter) * 1e3, " mm") + " (cone_depth tan(CA/2))");
       rs.efficiency = s->in_range("efficiency", suction_.efficiency, 0.0, 1.0, true, false);
       s->finish();
     }
@@ -437,6 +457,13 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
           "capture_gap_factor",
           "row '" + r.name + "': the capture gap " +
               fmt(rs.capture_gap_factor * r.hole_diameter * 1e3, " mm") +
+              " is inside the cone's seat s0 = " + fmt(rs.seat_gap(r.hole_diameter) * 1e3, " mm") +
+              " (cone_depth tan(CA/2))");
+    if (!(rs.leak_range(r.hole_diameter) > 0))
+      mt.child("suction").fail(
+          "leak_gap_factor",
+          "row '" + r.name + "': the leak gap " +
+              fmt(rs.leak_gap_factor * r.hole_diameter * 1e3, " mm") +
               " is inside the cone's seat s0 = " + fmt(rs.seat_gap(r.hole_diameter) * 1e3, " mm") +
               " (cone_depth tan(CA/2))");
     // A hole at least as wide as the smallest seed swallows it.
@@ -824,8 +851,11 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
              fmt((m.seat_gap(r.hole_diameter) + m.capture_range(r.hole_diameter)) * 1e3, " mm") +
              (m.capture_gap_factor > 0 ? " (capture_gap_factor " + fmt(m.capture_gap_factor) + ")"
                                        : " (range_factor " + fmt(m.range_factor) + ")") +
-             ", leak_fraction " + fmt(m.leak_fraction) + ", leak_range_factor " +
-             fmt(m.leak_range_factor)});
+             ", leak_fraction " + fmt(m.leak_fraction) + " (k " + fmt(m.leak(r.hole_diameter)) +
+             "), leak pull to gap " +
+             fmt((m.seat_gap(r.hole_diameter) + m.leak_range(r.hole_diameter)) * 1e3, " mm") +
+             (m.leak_gap_factor > 0 ? " (leak_gap_factor " + fmt(m.leak_gap_factor) + ")"
+                                    : " (leak_range_factor " + fmt(m.leak_range_factor) + ")")});
   }
   {
     // The modelled drop (not simulated) of a seed leaving row 0 at the
@@ -1006,7 +1036,13 @@ std::map<std::string, double> MeteringScene::metrics() const {
                                        row_suction_[k].capture_range(rows_[k].hole_diameter)) *
                                       1e3;
     m[p + "suction_leak_fraction"] = row_suction_[k].leak_fraction;
-    m[p + "suction_leak_range_factor"] = row_suction_[k].leak_range_factor;
+    // leak_range_factor 0: not used, the leak's end is throat-set (leak_gap_factor).
+    m[p + "suction_leak_range_factor"] =
+        row_suction_[k].leak_gap_factor > 0 ? 0.0 : row_suction_[k].leak_range_factor;
+    m[p + "suction_leak_gap_factor"] = row_suction_[k].leak_gap_factor;
+    m[p + "suction_leak_gap_mm"] = (row_suction_[k].seat_gap(rows_[k].hole_diameter) +
+                                    row_suction_[k].leak_range(rows_[k].hole_diameter)) *
+                                   1e3;
     m[p + "seeds_measured"] = static_cast<double>(u.size());
     m[p + "seed_mass_g"] = mass * 1e3;
     row_mass.push_back(mass);

@@ -91,6 +91,16 @@
 //      them (`rows[k].suction`): the per-row values then stand for what
 //      differs between the rows in the device and is not modelled (the bed
 //      over each row, the stirring wheel, each row's cleaning device).
+//   4b. Alternatively (`leak_gap_factor` > 0) the leak pull ends at a gap
+//      leak_gap_factor * d from the mouth whatever the cone (range of w_l =
+//      that - s0), as the capture in 3b: the leak flow is the throat's flow
+//      through the gaps around the sealing seed. CA then acts on the leak
+//      through k = leak_fraction (r_throat / r_m)^2 only, larger for a narrow
+//      cone (the paper's "concentrated" suction and its multiples at small
+//      CA, section 3.1.3). With leak_range_factor the range grows with r_m,
+//      so a wide cone pulled more seeds, further out, and released every
+//      seed within its longer reach at the cut-off: CA 75 made the most
+//      multiples (docs/metering.md, session 7).
 //   5. Only holes inside the vacuum sector [start, cut-off] pull.
 #include <mpi.h>
 
@@ -123,8 +133,11 @@ struct SuctionModel {
   // > 0: the capture ends at the gap capture_gap_factor * d from the mouth
   // whatever the cone (range = that - s0; assumption 3b); 0: range_factor.
   double capture_gap_factor = 0;
-  double leak_fraction = 0.1;                // k at r_m = r_throat
-  double leak_range_factor = 2.0;            // range of w_l = leak_range_factor * r_m
+  double leak_fraction = 0.1;      // k at r_m = r_throat
+  double leak_range_factor = 2.0;  // range of w_l = leak_range_factor * r_m
+  // > 0: the leak pull ends at the gap leak_gap_factor * d whatever the cone
+  // (range of w_l = that - s0; assumption 4b); 0: leak_range_factor.
+  double leak_gap_factor = 0;
   double start_angle = 0, cutoff_angle = 0;  // rad, vacuum sector
   double angular_velocity = 0;               // rad/s, AV
   double start_time = 0;                     // s, rotation and vacuum start
@@ -132,6 +145,7 @@ struct SuctionModel {
   double mouth_radius(double hole_diameter) const;
   double seat_gap(double hole_diameter) const;       // s0
   double capture_range(double hole_diameter) const;  // range of w beyond s0
+  double leak_range(double hole_diameter) const;     // range of w_l beyond s0
   double reach(double hole_diameter) const;          // s0 + the larger range
   double sealed_force(double hole_diameter) const;   // F0
   double leak(double hole_diameter) const;           // k

@@ -81,11 +81,18 @@ TEST(MeteringScene, ThroatSetCaptureIsIndependentOfTheCone) {
   const double s0_60 = 0.5e-3 * std::tan(kPi / 6);
   const double end60 = s0_60 + 0.5 * (0.55e-3 + s0_60);
   EXPECT_NEAR(end60, 0.708013e-3, 1e-9);
+  // The leak pull's end (assumption 4b) likewise: s0 + 2 r_m = 1.9660 mm.
+  mouth.leak_range_factor = 2.0;
+  const double leak_end60 = s0_60 + 2.0 * (0.55e-3 + s0_60);
+  EXPECT_NEAR(leak_end60, 1.966025e-3, 1e-9);
   SuctionModel throat = mouth;
   throat.capture_gap_factor = end60 / d;
-  for (double s = 0; s < 1.2e-3; s += 1e-5)
+  throat.leak_gap_factor = leak_end60 / d;
+  for (double s = 0; s < 2.2e-3; s += 1e-5) {
     EXPECT_NEAR(throat.profile(s, d), mouth.profile(s, d), 1e-12) << s;
-  EXPECT_DOUBLE_EQ(throat.reach(d), mouth.reach(d));
+    EXPECT_NEAR(throat.leak_profile(s, d), mouth.leak_profile(s, d), 1e-12) << s;
+  }
+  EXPECT_NEAR(throat.reach(d), mouth.reach(d), 1e-15);
   for (double ca : {45.0, 75.0}) {
     SuctionModel t = throat, m = mouth;
     t.cone_angle = m.cone_angle = ca * kPi / 180.0;
@@ -93,6 +100,10 @@ TEST(MeteringScene, ThroatSetCaptureIsIndependentOfTheCone) {
     EXPECT_NEAR(t.seat_gap(d) + t.capture_range(d), end60, 1e-15) << ca;
     EXPECT_GT(t.profile(end60 - 1e-6, d), 0.0) << ca;
     EXPECT_EQ(t.profile(end60, d), 0.0) << ca;
+    EXPECT_NEAR(t.seat_gap(d) + t.leak_range(d), leak_end60, 1e-15) << ca;
+    EXPECT_NEAR(t.reach(d), leak_end60, 1e-15) << ca;  // the release reach too
+    EXPECT_NEAR(m.reach(d), m.seat_gap(d) + 2.0 * m.mouth_radius(d), 1e-15) << ca;
+    EXPECT_EQ(ca < 60, m.reach(d) < leak_end60) << ca;
     // ... and moves with the cone's mouth without it.
     EXPECT_NEAR(m.seat_gap(d) + m.capture_range(d),
                 ca == 45.0 ? 0.585660e-3
@@ -134,6 +145,17 @@ TEST(MeteringScene, ThroatSetCaptureInputs) {
       error_of({"metering.suction.range_factor=0.5", "metering.suction.capture_gap_factor=0.7"});
   EXPECT_NE(both_scene.find("metering.suction.capture_gap_factor"), std::string::npos)
       << both_scene;
+  const std::string both_leak =
+      error_of({"metering.suction.leak_range_factor=2", "metering.suction.leak_gap_factor=1.8"});
+  EXPECT_NE(both_leak.find("metering.suction.leak_gap_factor"), std::string::npos) << both_leak;
+  const std::string leak_seat = error_of({"metering.rows.0.suction.leak_gap_factor=0.1"});
+  EXPECT_NE(leak_seat.find("rows.0.suction.leak_gap_factor"), std::string::npos) << leak_seat;
+  EXPECT_NE(leak_seat.find("inside the cone's seat"), std::string::npos) << leak_seat;
+  {
+    auto scene = build({"metering.rows.1.suction.leak_gap_factor=1.9"});
+    EXPECT_NEAR(scene->metrics().at("row_IC_suction_leak_gap_mm"), 1.9, 1e-12);
+    EXPECT_EQ(scene->metrics().at("row_IC_suction_leak_range_factor"), 0.0);  // not used
+  }
   // A capture gap inside the seat (0.11 mm < s0 = 0.289 mm at CA 60).
   const std::string seat = error_of({"metering.rows.0.suction.capture_gap_factor=0.1"});
   EXPECT_NE(seat.find("rows.0.suction.capture_gap_factor"), std::string::npos) << seat;
