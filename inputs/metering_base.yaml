@@ -64,7 +64,8 @@ metering:
     # Inner: its cleaning device set closer (gate half-width 0.92 mm: it knocks
     # the largest seeds off, 0.85 mm gave MI 39.7 %, 0.96 mm 0 %) and a stronger
     # leak pull (0.3) for the doubles. Its capture_gap_factor 0.6830 (0.683 mm
-    # on its 1.0 mm hole) is range_factor 0.5's end at CA 60, as the outer's.
+    # on its 1.0 mm hole) is range_factor 0.5's end at CA 60, as the outer's;
+    # its leak_gap_factor 1.8660 (1.866 mm) is leak_range_factor 2.0's.
     # CAUTION: these values were calibrated on the demo's softened seeds (E
     # 2.75e6). At this file's E = 2.75e7 the inner gate knocks off many more
     # seeds (44 of 60 holes filled against 59, docs/metering.md "What the
@@ -72,7 +73,7 @@ metering:
     - {name: outer, radius: 0.075, hole_diameter: 1.1e-3, holes: 60, scraper_angle: 56,
        suction: {leak_fraction: 0.17}}   # 56 (was 50): above the x_max wall top
     - {name: inner, radius: 0.067, hole_diameter: 1.0e-3, holes: 60, phase: 3, scraper_angle: 58,
-       scraper_clearance: 0.92e-3, suction: {leak_fraction: 0.3, capture_gap_factor: 0.6830}}
+       scraper_clearance: 0.92e-3, suction: {leak_fraction: 0.3, capture_gap_factor: 0.6830, leak_gap_factor: 1.8660}}
   cone_angle: 60             # deg, CA
   cone_depth: 0.5e-3         # m, countersink depth h_c (assumed)
   vacuum:
@@ -95,8 +96,15 @@ metering:
     # against the paper's 2.8 %; 6.4 % with the throat-set end, docs/metering.md).
     capture_gap_factor: 0.6436
     # Range of the leak pull on second seeds of a sealed hole (doubles): the
-    # first model's 2.0, which reaches a seed touching the sealing one (gap 1.03 mm).
-    leak_range_factor: 2.0
+    # first model's 2.0 x mouth radius, which reaches a seed touching the
+    # sealing one (gap 1.03 mm). Since session 7 its end is throat-set as the
+    # capture's (assumption 4b): leak_gap_factor x hole diameter, where 2.0 x
+    # r_m put it at CA 60 (1.966 mm on the outer hole; inner: its line). With
+    # the mouth-set range the 8 CCD corners missed Table 3 by QI 5.7 / 6.6, MI
+    # 4.0 / 3.8 points (OC / IC) and 27 of 36 ANOVA terms agreed in
+    # significance; with this one 6.6 / 4.9, 3.5 / 3.2 and 30 of 36
+    # (docs/metering.md, sixth pass).
+    leak_gap_factor: 1.7873
     # Strength k of that pull at r_m = r_throat. Calibrated (issue 7, session 4)
     # on the single-factor text of paper 001 (Figure 7: QI falls above ~1.7
     # kPa from multiples; Q >= 92 % up to 2.16 kPa), docs/metering.md:

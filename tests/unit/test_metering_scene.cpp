@@ -309,10 +309,12 @@ TEST(MeteringScene, SeedBoxMustBeClosedByThePlateAndReachBothRows) {
 // the hole's leak flow (assumption 4: F0 w k). On the outer row past its
 // scraper (hole 11, 66 deg at t = 0, rising at AV 2.5 rad/s), a seed trailing
 // the sealing seed (touching it, both on the plate) has gap 1.03 mm, w = 0.31,
-// k = 0.043: at NP 2.5 kPa the pull on it, 31.8 uN, 28.4 uN of it along the
-// plate's tangent, beats the 20.7 uN of its weight (23.5 uN) down that tangent;
-// at NP 0.5 kPa (5.7 uN along it) it falls off. The sealing seed (F0 20 x
-// its weight at 0.5 kPa) stays at both.
+// k = 0.2 (0.55 / 0.839)^2 = 0.086 (run_hole's leak_fraction 0.2): at NP 2.5
+// kPa the pull on it, 63.5 uN, 56.8 uN of it along the plate's tangent, beats
+// the 20.7 uN of its weight (23.5 uN) down that tangent; at NP 0.5 kPa (11.4
+// uN along it) it falls off. (The numbers of session 4, 31.8 and 5.7 uN, were
+// for leak_fraction 0.1.) The sealing seed (F0 20 x its weight at 0.5 kPa)
+// stays at both.
 struct HoleRun {
   int held = 0;              // seeds within the reach of the hole at the end
   std::size_t released = 0;  // release events (the cut-off)
@@ -379,7 +381,7 @@ TEST(MeteringScene, SecondSeedOnAHoleHeldAtHighPressureNotAtLow) {
   // s0 + 0.25 r_m = 0.498 mm, 0.4531 x the 1.1 mm throat) keeps the leak's range.
   EXPECT_EQ(seeds_on_hole(2500.0, 0.1,
                           {"metering.suction.capture_gap_factor=0.4531",
-                           "metering.suction.leak_range_factor=2.0"}),
+                           "metering.suction.leak_gap_factor=1.7873"}),
             2);
   // Carried to the cut-off (100 deg, 34 deg on: 0.24 s) the double is
   // released together, a multiple, and parked out of the domain without
