@@ -4,8 +4,10 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "geometry/wall.hpp"
 #include "scenes/metering_design.hpp"
@@ -36,6 +38,20 @@ void add_quad(std::vector<Facet>& f, const Vec3& a, const Vec3& b, const Vec3& c
   }
   f.push_back(t1);
   f.push_back(t2);
+}
+
+// Reads one pull's end (assumptions 3 / 3b, 4 / 4b) from `node`: either
+// `mouth_key` (x the mouth radius) or `gap_key` (x the throat diameter), not
+// both. A block that gives only mouth_key drops an inherited gap_key. The
+// values passed in are the fallbacks.
+void read_pull_end(const InputNode& node, const std::string& mouth_key, const std::string& gap_key,
+                   const std::string& what, double& mouth_factor, double& gap_factor) {
+  mouth_factor = node.positive(mouth_key, mouth_factor);
+  gap_factor = node.positive(gap_key, gap_factor);
+  if (node.has(mouth_key) && node.has(gap_key))
+    node.fail(gap_key, "give either " + mouth_key + " (" + what + " set by the cone's mouth) or " +
+                           gap_key + " (set by the throat), not both");
+  if (node.has(mouth_key)) gap_factor = 0;
 }
 
 }  // namespace
@@ -366,19 +382,12 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
   vac.finish();
   if (auto s = mt.optional_child("suction")) {
     suction_.efficiency = s->in_range("efficiency", 1.0, 0.0, 1.0, true, false);
-    suction_.range_factor = s->positive("range_factor", 2.0);
-    suction_.capture_gap_factor = s->positive("capture_gap_factor", 0.0);
-    if (s->has("range_factor") && s->has("capture_gap_factor"))
-      s->fail("capture_gap_factor",
-              "give either range_factor (capture set by the cone's mouth) or "
-              "capture_gap_factor (set by the throat), not both");
+    read_pull_end(*s, "range_factor", "capture_gap_factor", "capture", suction_.range_factor,
+                  suction_.capture_gap_factor);
     suction_.leak_fraction = s->in_range("leak_fraction", 0.1, 0.0, 1.0, false, false);
-    suction_.leak_range_factor = s->positive("leak_range_factor", suction_.range_factor);
-    suction_.leak_gap_factor = s->positive("leak_gap_factor", 0.0);
-    if (s->has("leak_range_factor") && s->has("leak_gap_factor"))
-      s->fail("leak_gap_factor",
-              "give either leak_range_factor (leak range set by the cone's mouth) or "
-              "leak_gap_factor (set by the throat), not both");
+    suction_.leak_range_factor = suction_.range_factor;  // the default leak range
+    read_pull_end(*s, "leak_range_factor", "leak_gap_factor", "leak range",
+                  suction_.leak_range_factor, suction_.leak_gap_factor);
     s->finish();
   }
 
@@ -421,51 +430,31 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
     // The row's own free parameters of the suction model (default: the
     // scene-wide metering.suction ones).
     SuctionModel rs = suction_;
-    if (auto s = rn.optional_child("suction")) {
-      rs.range_factor = s->positive("range_factor", suction_.range_factor);
-      rs.capture_gap_factor = s->positive("capture_gap_factor", suction_.capture_gap_factor);
-      // A row's range_factor alone means the cone-set capture for that row.
-      if (s->has("range_factor") && !s->has("capture_gap_factor")) rs.capture_gap_factor = 0;
-      if (s->has("range_factor") && s->has("capture_gap_factor"))
-        s->fail("capture_gap_factor",
-                "give either range_factor (capture set by the cone's mouth) or "
-                "capture_gap_factor (set by the throat), not both");
-      if (s->has("capture_gap_factor") && !(rs.capture_range(r.hole_diameter) > 0))
-        s->fail("capture_gap_factor",
-                "the capture gap " + fmt(rs.capture_gap_factor * r.hole_diameter * 1e3, " mm") +
-                    " is inside the cone's seat s0 = " +
-                    fmt(rs.seat_gap(r.hole_diameter) * 1e3, " mm") + " (cone_depth tan(CA/2))");
+    const std::optional<InputNode> row_s = rn.optional_child("suction");
+    if (row_s) {
+      const InputNode& s = *row_s;
+      read_pull_end(s, "range_factor", "capture_gap_factor", "capture", rs.range_factor,
+                    rs.capture_gap_factor);
       rs.leak_fraction =
-          s->in_range("leak_fraction", suction_.leak_fraction, 0.0, 1.0, false, false);
-      rs.leak_range_factor = s->positive("leak_range_factor", suction_.leak_range_factor);
-      rs.leak_gap_factor = s->positive("leak_gap_factor", suction_.leak_gap_factor);
-      if (s->has("leak_range_factor") && !s->has("leak_gap_factor")) rs.leak_gap_factor = 0;
-      if (s->has("leak_range_factor") && s->has("leak_gap_factor"))
-        s->fail("leak_gap_factor",
-                "give either leak_range_factor (leak range set by the cone's mouth) or "
-                "leak_gap_factor (set by the throat), not both");
-      if (s->has("leak_gap_factor") && !(rs.leak_range(r.hole_diameter) > 0))
-        s->fail("leak_gap_factor",
-                "the leak gap " + fmt(rs.leak_gap_factor * r.hole_diameter * 1e3, " mm") +
-                    " is inside the cone's seat s0 = " +
-                    fmt(rs.seat_gap(r.hole_diameter) * 1e3, " mm") + " (cone_depth tan(CA/2))");
-      rs.efficiency = s->in_range("efficiency", suction_.efficiency, 0.0, 1.0, true, false);
-      s->finish();
+          s.in_range("leak_fraction", suction_.leak_fraction, 0.0, 1.0, false, false);
+      read_pull_end(s, "leak_range_factor", "leak_gap_factor", "leak range", rs.leak_range_factor,
+                    rs.leak_gap_factor);
+      rs.efficiency = s.in_range("efficiency", suction_.efficiency, 0.0, 1.0, true, false);
+      s.finish();
     }
-    if (!(rs.capture_range(r.hole_diameter) > 0))
-      mt.child("suction").fail(
-          "capture_gap_factor",
-          "row '" + r.name + "': the capture gap " +
-              fmt(rs.capture_gap_factor * r.hole_diameter * 1e3, " mm") +
-              " is inside the cone's seat s0 = " + fmt(rs.seat_gap(r.hole_diameter) * 1e3, " mm") +
-              " (cone_depth tan(CA/2))");
-    if (!(rs.leak_range(r.hole_diameter) > 0))
-      mt.child("suction").fail(
-          "leak_gap_factor",
-          "row '" + r.name + "': the leak gap " +
-              fmt(rs.leak_gap_factor * r.hole_diameter * 1e3, " mm") +
-              " is inside the cone's seat s0 = " + fmt(rs.seat_gap(r.hole_diameter) * 1e3, " mm") +
-              " (cone_depth tan(CA/2))");
+    // Both pulls must end outside the cone's seat; the error names the block
+    // that set the gap (the row's, or the scene-wide one it inherited).
+    const double d = r.hole_diameter;
+    for (const auto& [key, what, factor, range] :
+         {std::tuple{"capture_gap_factor", "capture", rs.capture_gap_factor, rs.capture_range(d)},
+          std::tuple{"leak_gap_factor", "leak", rs.leak_gap_factor, rs.leak_range(d)}}) {
+      if (range > 0) continue;
+      const bool own = row_s && row_s->has(key);
+      (own ? *row_s : mt.child("suction"))
+          .fail(key, std::string(own ? "" : "row '" + r.name + "': ") + "the " + what + " gap " +
+                         fmt(factor * d * 1e3, " mm") + " is inside the cone's seat s0 = " +
+                         fmt(rs.seat_gap(d) * 1e3, " mm") + " (cone_depth tan(CA/2))");
+    }
     // A hole at least as wide as the smallest seed swallows it.
     if (r.hole_diameter >= d_min)
       rn.fail("hole_diameter", "hole " + fmt(r.hole_diameter * 1e3, " mm") +
@@ -1027,22 +1016,21 @@ std::map<std::string, double> MeteringScene::metrics() const {
       u.push_back(l.x - belt_speed_ * l.time);  // position on the belt
       mass += e.mass;
     }
-    // The suction parameters this row ran with (its overrides, if any).
-    // range_factor 0: not used, the capture's end is throat-set (capture_gap_factor).
-    m[p + "suction_range_factor"] =
-        row_suction_[k].capture_gap_factor > 0 ? 0.0 : row_suction_[k].range_factor;
-    m[p + "suction_capture_gap_factor"] = row_suction_[k].capture_gap_factor;
-    m[p + "suction_capture_gap_mm"] = (row_suction_[k].seat_gap(rows_[k].hole_diameter) +
-                                       row_suction_[k].capture_range(rows_[k].hole_diameter)) *
-                                      1e3;
-    m[p + "suction_leak_fraction"] = row_suction_[k].leak_fraction;
-    // leak_range_factor 0: not used, the leak's end is throat-set (leak_gap_factor).
-    m[p + "suction_leak_range_factor"] =
-        row_suction_[k].leak_gap_factor > 0 ? 0.0 : row_suction_[k].leak_range_factor;
-    m[p + "suction_leak_gap_factor"] = row_suction_[k].leak_gap_factor;
-    m[p + "suction_leak_gap_mm"] = (row_suction_[k].seat_gap(rows_[k].hole_diameter) +
-                                    row_suction_[k].leak_range(rows_[k].hole_diameter)) *
-                                   1e3;
+    // The suction parameters this row ran with (its overrides, if any). Of
+    // each pull's two ways to set its end, the unused factor is recorded as 0;
+    // *_gap_mm is the end in either case.
+    const SuctionModel& rs = row_suction_[k];
+    const double hole = rows_[k].hole_diameter;
+    const auto pull = [&](const std::string& name, const std::string& mouth_key, double mouth,
+                          double gap_factor, double range) {
+      m[p + "suction_" + mouth_key] = gap_factor > 0 ? 0.0 : mouth;
+      m[p + "suction_" + name + "_gap_factor"] = gap_factor;
+      m[p + "suction_" + name + "_gap_mm"] = (rs.seat_gap(hole) + range) * 1e3;
+    };
+    pull("capture", "range_factor", rs.range_factor, rs.capture_gap_factor, rs.capture_range(hole));
+    pull("leak", "leak_range_factor", rs.leak_range_factor, rs.leak_gap_factor,
+         rs.leak_range(hole));
+    m[p + "suction_leak_fraction"] = rs.leak_fraction;
     m[p + "seeds_measured"] = static_cast<double>(u.size());
     m[p + "seed_mass_g"] = mass * 1e3;
     row_mass.push_back(mass);
