@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -992,29 +993,23 @@ std::map<std::string, double> MeteringScene::metrics() const {
   // Released seeds put back by the refill are not lost.
   m["seeds_lost_not_released"] =
       m["lost_particles"] - static_cast<double>(releases_.size()) + static_cast<double>(refill[0]);
+  add_row_metrics(m);
+  return m;
+}
+
+// The per-row part of metrics(): rank 0's releases only, no communication
+// (result_tables() calls it on rank 0 alone).
+void MeteringScene::add_row_metrics(std::map<std::string, double>& m) const {
   std::vector<double> row_mass;
+  const std::vector<Landed> landed = landings();
   for (std::size_t k = 0; k < rows_.size(); ++k) {
-    // Paper 001's names: OC outer circle, IC inner circle.
-    const std::string& nm = rows_[k].name;
-    const std::string p = "row_" +
-                          (nm == "outer"   ? std::string("OC")
-                           : nm == "inner" ? "IC"
-                                           : nm) +
-                          "_";
+    const std::string p = "row_" + row_label(k) + "_";
     std::vector<double> u;
     double mass = 0;
-    // With the refill a seed can be released more than once: its n-th
-    // release (n = 0, 1, ..., in time order) draws its scatter from the key
-    // gid + n 2^40, so the draws are independent and, without a refill (n =
-    // 0), those of the seed's id as before.
-    std::map<double, std::uint64_t> times_released;
-    for (const ReleaseEvent& e : releases_) {
-      const std::uint64_t n = times_released[e.gid]++;
-      if (e.row != static_cast<int>(k) || e.time < measure_from_) continue;
-      const std::uint64_t key = static_cast<std::uint64_t>(e.gid) + (n << 40);
-      const Landing l = transit(drop_, scatter_, suction_.angular_velocity, key, e.x, e.v, e.time);
-      u.push_back(l.x - belt_speed_ * l.time);  // position on the belt
-      mass += e.mass;
+    for (std::size_t i = 0; i < releases_.size(); ++i) {
+      if (releases_[i].row != static_cast<int>(k) || !landed[i].measured) continue;
+      u.push_back(landed[i].belt_position);
+      mass += releases_[i].mass;
     }
     // The suction parameters this row ran with (its overrides, if any). Of
     // each pull's two ways to set its end, the unused factor is recorded as 0;
@@ -1047,7 +1042,109 @@ std::map<std::string, double> MeteringScene::metrics() const {
   }
   if (row_mass.size() == 2 && row_mass[0] + row_mass[1] > 0)
     m["row_seed_mass_CV_percent"] = metering::coefficient_of_variation(row_mass);
-  return m;
+}
+
+std::string MeteringScene::row_label(std::size_t k) const {
+  // Paper 001's names: OC outer circle, IC inner circle.
+  const std::string& nm = rows_[k].name;
+  return nm == "outer" ? "OC" : nm == "inner" ? "IC" : nm;
+}
+
+std::vector<MeteringScene::Landed> MeteringScene::landings() const {
+  std::vector<Landed> out(releases_.size());
+  // With the refill a seed can be released more than once: its n-th
+  // release (n = 0, 1, ..., in time order) draws its scatter from the key
+  // gid + n 2^40, so the draws are independent and, without a refill (n =
+  // 0), those of the seed's id as before.
+  std::map<double, std::uint64_t> times_released;
+  for (std::size_t i = 0; i < releases_.size(); ++i) {
+    const ReleaseEvent& e = releases_[i];
+    const std::uint64_t n = times_released[e.gid]++;
+    if (e.time < measure_from_) continue;
+    const std::uint64_t key = static_cast<std::uint64_t>(e.gid) + (n << 40);
+    const Landing l = transit(drop_, scatter_, suction_.angular_velocity, key, e.x, e.v, e.time);
+    out[i] = {true, l.x - belt_speed_ * l.time, l.time};
+  }
+  return out;
+}
+
+std::vector<SeriesTable> MeteringScene::result_tables() const {
+  std::vector<SeriesTable> out;
+  if (rank_ != 0 || !gathered_) return out;
+  const auto col = [](const std::string& n, const std::string& unit, int width,
+                      std::vector<double> v) {
+    return SeriesColumn{n, unit, width, std::move(v)};
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<Landed> landed = landings();
+  {
+    SeriesTable t;
+    t.name = "releases";
+    std::vector<double> time, row, hole, id, mass, x, v, measured, belt, land;
+    for (std::size_t i = 0; i < releases_.size(); ++i) {
+      const ReleaseEvent& e = releases_[i];
+      time.push_back(e.time);
+      row.push_back(e.row);
+      hole.push_back(e.hole);
+      id.push_back(e.gid);
+      mass.push_back(e.mass);
+      x.insert(x.end(), {e.x.x(), e.x.y(), e.x.z()});
+      v.insert(v.end(), {e.v.x(), e.v.y(), e.v.z()});
+      measured.push_back(landed[i].measured ? 1.0 : 0.0);
+      belt.push_back(landed[i].measured ? landed[i].belt_position : nan);
+      land.push_back(landed[i].measured ? landed[i].time : nan);
+    }
+    t.columns = {col("time", "s", 1, time),
+                 col("row", "-", 1, row),
+                 col("hole", "-", 1, hole),
+                 col("id", "-", 1, id),
+                 col("mass", "kg", 1, mass),
+                 col("x", "m", 3, x),
+                 col("v", "m/s", 3, v),
+                 col("measured", "-", 1, measured),
+                 col("belt_position", "m", 1, belt),
+                 col("landing_time", "s", 1, land)};
+    out.push_back(std::move(t));
+  }
+  std::map<std::string, double> m;
+  add_row_metrics(m);
+  // indices/: one line per row of holes, each column a summary.json metric.
+  static const std::array<std::array<const char*, 3>, 8> kIndexColumns = {{
+      {"QI", "%", "QI_percent"},
+      {"MI", "%", "MI_percent"},
+      {"multiple_index", "%", "multiple_index_percent"},
+      {"precision_CV", "%", "precision_CV_percent"},
+      {"mean_qualified_spacing", "m", "mean_qualified_spacing_m"},
+      {"spacings", "-", "spacings"},
+      {"seeds_measured", "-", "seeds_measured"},
+      {"seed_mass", "g", "seed_mass_g"},
+  }};
+  SeriesTable ind, sp;
+  ind.name = "indices";
+  sp.name = "spacings";
+  ind.columns.push_back(col("row", "-", 1, {}));
+  for (const auto& c : kIndexColumns) ind.columns.push_back(col(c[0], c[1], 1, {}));
+  ind.columns.push_back(col("theoretical_spacing", "m", 1, {}));
+  for (std::size_t k = 0; k < rows_.size(); ++k) {
+    const std::string p = "row_" + row_label(k) + "_";
+    ind.columns.front().values.push_back(static_cast<double>(k));
+    for (std::size_t c = 0; c < kIndexColumns.size(); ++c) {
+      const auto it = m.find(p + kIndexColumns[c][2]);
+      ind.columns[c + 1].values.push_back(it == m.end() ? nan : it->second);
+    }
+    ind.columns.back().values.push_back(spacing_);
+    // spacings/: the row's measured spacings along the belt.
+    std::vector<double> u;
+    for (std::size_t i = 0; i < releases_.size(); ++i)
+      if (releases_[i].row == static_cast<int>(k) && landed[i].measured)
+        u.push_back(landed[i].belt_position);
+    sp.columns.push_back(
+        col(row_label(k), "m", 1,
+            metering::spacings_from_positions(u, static_cast<std::size_t>(spacings_wanted_))));
+  }
+  out.push_back(std::move(ind));
+  out.push_back(std::move(sp));
+  return out;
 }
 
 std::unique_ptr<Scene> make_metering_scene(const InputNode& root, MPI_Comm comm) {

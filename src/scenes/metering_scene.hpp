@@ -215,6 +215,11 @@ class MeteringScene : public Scene {
   MeteringScene(const InputNode& root, MPI_Comm comm);
   void after_step() override;
   std::map<std::string, double> metrics() const override;
+  // results.h5 /metering (rank 0, after the last step): `releases` (every
+  // release: time, row, hole, id, mass, x, v, measured, belt position and
+  // landing time), `indices` (one line per row of holes: the metrics'
+  // indices and seed mass) and `spacings` (one column per row, OC / IC).
+  std::vector<SeriesTable> result_tables() const override;
   // Restart: the releases recorded so far (all ranks', gathered to rank 0;
   // collective) and the refill counters, "metering.releases" (11 values per
   // release) and "metering.refill". On load rank 0 holds them all.
@@ -303,6 +308,18 @@ class MeteringScene : public Scene {
   std::vector<ReleaseEvent> local_releases_;  // this rank's, not yet gathered
   std::vector<ReleaseEvent> releases_;        // rank 0, all
   void gather_releases();
+  // Where each of releases_ lands on the belt (transit model), in order;
+  // only the measured ones (time >= measure_from_) are computed.
+  struct Landed {
+    bool measured = false;
+    double belt_position = 0, time = 0;  // m (u = x_land - v_belt t_land), s
+  };
+  std::vector<Landed> landings() const;
+  // Paper 001's label of row k: OC (outer), IC (inner), else its name.
+  std::string row_label(std::size_t k) const;
+  // The per-row metrics (indices, seed mass, suction parameters): rank 0,
+  // not collective.
+  void add_row_metrics(std::map<std::string, double>& m) const;
   // All ranks' local releases, flattened (kReleaseValues per event), on rank 0.
   std::vector<double> gather_local_releases() const;
 };

@@ -69,6 +69,29 @@ if timeout 300 mpirun -np 2 "$SEEDDEM" run "$IN" "${SET[@]}" --quiet --out "$WOR
 else
   e2e_fail "uninterrupted 2-rank metering run" "$(tail -20 "$WORK/full.out")"
 fi
+# results.h5 /metering (issue 7 item 5): every release, the indices per row
+# and the spacings, the same as summary.json's metrics.
+if $PY - "$WORK/full" >"$WORK/h5.out" 2>&1 <<'EOF3'; then
+import h5py, json, math, sys
+m = json.load(open(sys.argv[1] + "/summary.json"))["metrics"]
+g = h5py.File(sys.argv[1] + "/results.h5", "r")["metering"]
+assert len(g["releases"]["time"]) == m["seeds_released"] > 0, "releases"
+assert g["releases"]["x"].shape == (m["seeds_released"], 3)
+assert g["releases"]["mass"].attrs["unit"] in (b"kg", "kg")
+for k, r in enumerate(("OC", "IC")):
+    for col, key in (("QI", "QI_percent"), ("MI", "MI_percent"), ("spacings", "spacings"),
+                     ("seed_mass", "seed_mass_g"), ("seeds_measured", "seeds_measured")):
+        a, b = g["indices"][col][k], m.get("row_%s_%s" % (r, key), float("nan"))
+        assert (math.isnan(a) and math.isnan(b)) or a == b, (r, col, a, b)
+    assert len(g["spacings"][r]) == m["row_%s_spacings" % r], r
+    assert sum(g["releases"]["measured"][i] for i in range(len(g["releases"]["row"]))
+               if g["releases"]["row"][i] == k) == m["row_%s_seeds_measured" % r], r
+print("%d releases, indices and spacings as summary.json" % m["seeds_released"])
+EOF3
+  e2e_pass "results.h5 /metering: $(tail -1 "$WORK/h5.out")"
+else
+  e2e_fail "results.h5 /metering" "$(tail -5 "$WORK/h5.out")"
+fi
 # The second checkpoint (t = 0.50 s): after the first measured hole's cut-off.
 MID=$(ls "$WORK/full/checkpoints" 2>/dev/null | grep '\.h5$' | sort | sed -n 2p)
 if [ -z "$MID" ]; then
