@@ -60,35 +60,25 @@ def main():
                     float(r["QI"]), float(r["MI"]), float(r["spacings"]))
 
     factors, t3 = read_table3(args.table3)
-    out, missing, centre_used = [], [], 0
-    centre_reps = None
+    out, missing = [], []
+    centre_seeds = None  # Table 3's centre runs take the centre replicates in seed order
     for r in t3:
         coded = (int(r["NP_coded"]), int(r["AV_coded"]), int(r["CA_coded"]))
-        pt = actual(coded)
-        reps = runs.get(pt, {})
-        reps = {s: v for s, v in reps.items() if "OC" in v and "IC" in v}
+        reps = {s: v for s, v in runs.get(actual(coded), {}).items() if "OC" in v and "IC" in v}
+        if coded == (0, 0, 0) and reps:
+            if centre_seeds is None:
+                centre_seeds = sorted(reps)
+            reps = {centre_seeds[0]: reps[centre_seeds.pop(0)]} if centre_seeds else {}
         if not reps:
             missing.append(r["run"])
             continue
-        if coded == (0, 0, 0):
-            if centre_reps is None:
-                centre_reps = sorted(reps)
-            if centre_used >= len(centre_reps):
-                missing.append(r["run"])
-                continue
-            v = reps[centre_reps[centre_used]]
-            centre_used += 1
-            vals = [v["OC"][0], v["OC"][1], v["IC"][0], v["IC"][1], v["OC"][2], v["IC"][2]]
-        else:
-            vals = []
-            for row in ("OC", "IC"):
-                n = sum(v[row][2] for v in reps.values())
-                vals += [sum(v[row][0] * v[row][2] for v in reps.values()) / n,
-                         sum(v[row][1] * v[row][2] for v in reps.values()) / n]
-            vals = [vals[0], vals[1], vals[2], vals[3],
-                    sum(v["OC"][2] for v in reps.values()), sum(v["IC"][2] for v in reps.values())]
-        out.append([r["run"], *map(str, coded)] + [f"{x:.2f}" for x in vals[:4]] +
-                   [f"{vals[4]:g}", f"{vals[5]:g}"])
+        # QI, MI per row: spacing-weighted over the replicates (one at the centre).
+        vals, ns = [], []
+        for row in ("OC", "IC"):
+            n = sum(v[row][2] for v in reps.values())
+            vals += [sum(v[row][j] * v[row][2] for v in reps.values()) / n for j in (0, 1)]
+            ns.append(n)
+        out.append([r["run"], *map(str, coded)] + [f"{x:.2f}" for x in vals] + [f"{n:g}" for n in ns])
     if missing:
         print("not simulated: Table 3 runs " + ", ".join(missing), file=sys.stderr)
     with open(args.out, "w") as f:

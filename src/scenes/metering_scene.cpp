@@ -77,9 +77,9 @@ double SuctionModel::leak_range(double d) const {
   if (leak_gap_factor > 0) return leak_gap_factor * d - seat_gap(d);  // assumption 4b
   return leak_range_factor * mouth_radius(d);                         // assumption 4
 }
-double SuctionModel::reach(double d) const {
-  return seat_gap(d) + std::max(capture_range(d), leak_range(d));
-}
+double SuctionModel::capture_end(double d) const { return seat_gap(d) + capture_range(d); }
+double SuctionModel::leak_end(double d) const { return seat_gap(d) + leak_range(d); }
+double SuctionModel::reach(double d) const { return std::max(capture_end(d), leak_end(d)); }
 double SuctionModel::sealed_force(double d) const {
   return efficiency * pressure * kPi * d * d / 4.0;  // assumption 1: NP x throat area
 }
@@ -837,13 +837,11 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
          fmt(m.sealed_force(r.hole_diameter) * 1e3, " mN") + " (" +
              fmt(m.sealed_force(r.hole_diameter) / (seed_mass_mean_ * 9.81)) +
              " x weight), reach " + fmt(m.reach(r.hole_diameter) * 1e3, " mm") +
-             "; capture to gap " +
-             fmt((m.seat_gap(r.hole_diameter) + m.capture_range(r.hole_diameter)) * 1e3, " mm") +
+             "; capture to gap " + fmt(m.capture_end(r.hole_diameter) * 1e3, " mm") +
              (m.capture_gap_factor > 0 ? " (capture_gap_factor " + fmt(m.capture_gap_factor) + ")"
                                        : " (range_factor " + fmt(m.range_factor) + ")") +
              ", leak_fraction " + fmt(m.leak_fraction) + " (k " + fmt(m.leak(r.hole_diameter)) +
-             "), leak pull to gap " +
-             fmt((m.seat_gap(r.hole_diameter) + m.leak_range(r.hole_diameter)) * 1e3, " mm") +
+             "), leak pull to gap " + fmt(m.leak_end(r.hole_diameter) * 1e3, " mm") +
              (m.leak_gap_factor > 0 ? " (leak_gap_factor " + fmt(m.leak_gap_factor) + ")"
                                     : " (leak_range_factor " + fmt(m.leak_range_factor) + ")")});
   }
@@ -993,15 +991,16 @@ std::map<std::string, double> MeteringScene::metrics() const {
   // Released seeds put back by the refill are not lost.
   m["seeds_lost_not_released"] =
       m["lost_particles"] - static_cast<double>(releases_.size()) + static_cast<double>(refill[0]);
-  add_row_metrics(m);
+  add_row_metrics(m, landings());
   return m;
 }
 
 // The per-row part of metrics(): rank 0's releases only, no communication
 // (result_tables() calls it on rank 0 alone).
-void MeteringScene::add_row_metrics(std::map<std::string, double>& m) const {
+std::vector<std::vector<double>> MeteringScene::add_row_metrics(
+    std::map<std::string, double>& m, const std::vector<Landed>& landed) const {
   std::vector<double> row_mass;
-  const std::vector<Landed> landed = landings();
+  std::vector<std::vector<double>> row_spacings;
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     const std::string p = "row_" + row_label(k) + "_";
     std::vector<double> u;
@@ -1017,20 +1016,19 @@ void MeteringScene::add_row_metrics(std::map<std::string, double>& m) const {
     const SuctionModel& rs = row_suction_[k];
     const double hole = rows_[k].hole_diameter;
     const auto pull = [&](const std::string& name, const std::string& mouth_key, double mouth,
-                          double gap_factor, double range) {
+                          double gap_factor, double end) {
       m[p + "suction_" + mouth_key] = gap_factor > 0 ? 0.0 : mouth;
       m[p + "suction_" + name + "_gap_factor"] = gap_factor;
-      m[p + "suction_" + name + "_gap_mm"] = (rs.seat_gap(hole) + range) * 1e3;
+      m[p + "suction_" + name + "_gap_mm"] = end * 1e3;
     };
-    pull("capture", "range_factor", rs.range_factor, rs.capture_gap_factor, rs.capture_range(hole));
-    pull("leak", "leak_range_factor", rs.leak_range_factor, rs.leak_gap_factor,
-         rs.leak_range(hole));
+    pull("capture", "range_factor", rs.range_factor, rs.capture_gap_factor, rs.capture_end(hole));
+    pull("leak", "leak_range_factor", rs.leak_range_factor, rs.leak_gap_factor, rs.leak_end(hole));
     m[p + "suction_leak_fraction"] = rs.leak_fraction;
     m[p + "seeds_measured"] = static_cast<double>(u.size());
     m[p + "seed_mass_g"] = mass * 1e3;
     row_mass.push_back(mass);
-    const std::vector<double> d =
-        metering::spacings_from_positions(u, static_cast<std::size_t>(spacings_wanted_));
+    const std::vector<double>& d = row_spacings.emplace_back(
+        metering::spacings_from_positions(u, static_cast<std::size_t>(spacings_wanted_)));
     m[p + "spacings"] = static_cast<double>(d.size());
     if (d.empty()) continue;
     const metering::SeedingIndices s = metering::seeding_indices(d, spacing_);
@@ -1042,6 +1040,7 @@ void MeteringScene::add_row_metrics(std::map<std::string, double>& m) const {
   }
   if (row_mass.size() == 2 && row_mass[0] + row_mass[1] > 0)
     m["row_seed_mass_CV_percent"] = metering::coefficient_of_variation(row_mass);
+  return row_spacings;
 }
 
 std::string MeteringScene::row_label(std::size_t k) const {
@@ -1107,7 +1106,7 @@ std::vector<SeriesTable> MeteringScene::result_tables() const {
     out.push_back(std::move(t));
   }
   std::map<std::string, double> m;
-  add_row_metrics(m);
+  const std::vector<std::vector<double>> row_spacings = add_row_metrics(m, landed);
   // indices/: one line per row of holes, each column a summary.json metric.
   static const std::array<std::array<const char*, 3>, 8> kIndexColumns = {{
       {"QI", "%", "QI_percent"},
@@ -1133,14 +1132,7 @@ std::vector<SeriesTable> MeteringScene::result_tables() const {
       ind.columns[c + 1].values.push_back(it == m.end() ? nan : it->second);
     }
     ind.columns.back().values.push_back(spacing_);
-    // spacings/: the row's measured spacings along the belt.
-    std::vector<double> u;
-    for (std::size_t i = 0; i < releases_.size(); ++i)
-      if (releases_[i].row == static_cast<int>(k) && landed[i].measured)
-        u.push_back(landed[i].belt_position);
-    sp.columns.push_back(
-        col(row_label(k), "m", 1,
-            metering::spacings_from_positions(u, static_cast<std::size_t>(spacings_wanted_))));
+    sp.columns.push_back(col(row_label(k), "m", 1, row_spacings[k]));  // spacings/
   }
   out.push_back(std::move(ind));
   out.push_back(std::move(sp));

@@ -146,6 +146,8 @@ struct SuctionModel {
   double seat_gap(double hole_diameter) const;       // s0
   double capture_range(double hole_diameter) const;  // range of w beyond s0
   double leak_range(double hole_diameter) const;     // range of w_l beyond s0
+  double capture_end(double hole_diameter) const;    // s0 + capture_range: w = 0 beyond
+  double leak_end(double hole_diameter) const;       // s0 + leak_range: w_l = 0 beyond
   double reach(double hole_diameter) const;          // s0 + the larger range
   double sealed_force(double hole_diameter) const;   // F0
   double leak(double hole_diameter) const;           // k
@@ -317,9 +319,11 @@ class MeteringScene : public Scene {
   std::vector<Landed> landings() const;
   // Paper 001's label of row k: OC (outer), IC (inner), else its name.
   std::string row_label(std::size_t k) const;
-  // The per-row metrics (indices, seed mass, suction parameters): rank 0,
-  // not collective.
-  void add_row_metrics(std::map<std::string, double>& m) const;
+  // The per-row metrics (indices, seed mass, suction parameters) from the
+  // releases' landings: rank 0, not collective. Returns each row's measured
+  // spacings along the belt (results.h5 /metering/spacings).
+  std::vector<std::vector<double>> add_row_metrics(std::map<std::string, double>& m,
+                                                   const std::vector<Landed>& landed) const;
   // All ranks' local releases, flattened (kReleaseValues per event), on rank 0.
   std::vector<double> gather_local_releases() const;
 };
