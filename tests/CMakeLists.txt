@@ -22,8 +22,9 @@ if(MPI_SRCS)
   # The restart tests go through the run's own output layer (checkpoint
   # writing and restore_run), which lives with the application.
   target_sources(seeddem_mpi_tests PRIVATE ${CMAKE_SOURCE_DIR}/src/app/run_output.cpp)
+  # PkgConfig::HDF5P: the ellipsoid restart test edits a checkpoint directly.
   target_link_libraries(seeddem_mpi_tests PRIVATE seeddem_scenes seeddem_io seeddem_engine
-                        GTest::gtest)
+                        GTest::gtest PkgConfig::HDF5P)
   target_compile_definitions(seeddem_mpi_tests PRIVATE
     SEEDDEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   # 3 ranks on 2 cores is oversubscribed (slow): the long statistical run

@@ -354,6 +354,11 @@ int run_command(const RunOptions& opt) {
   double guard_seconds = monitor.seconds();  // rank 0's: every check is collective
   MPI_Bcast(&guard_seconds, 1, MPI_DOUBLE, 0, comm);
   const long long soft_capped = sim.decomposition().sum(soft.capped);
+  const StepCounters& sc = sim.counters();
+  const long long ell_certificates = sim.decomposition().sum(sc.ellipsoid_certificates),
+                  ell_searches = sim.decomposition().sum(sc.ellipsoid_searches),
+                  ell_steps = sim.decomposition().sum(sc.ellipsoid_newton_steps),
+                  ell_failures = sim.decomposition().sum(sc.ellipsoid_search_failures);
   const auto metrics = scene->metrics();
 
   if (rank == 0) {
@@ -395,6 +400,14 @@ int run_command(const RunOptions& opt) {
         {"guard_checks", monitor.checks()},
         {"guard_time_s", guard_seconds},
         {"guard_share", wall > 0 ? guard_seconds / wall : 0.0}};
+    if (sim.shapes.has_ellipsoid()) {
+      // This run's (since its start or restart) ellipsoid contact searches.
+      j["cost"]["ellipsoid_pairs_proved_apart_by_last_normal"] = ell_certificates;
+      j["cost"]["ellipsoid_contact_searches"] = ell_searches;
+      j["cost"]["ellipsoid_newton_steps_per_search"] =
+          ell_searches > 0 ? static_cast<double>(ell_steps) / ell_searches : 0.0;
+      j["cost"]["ellipsoid_search_failures"] = ell_failures;
+    }
     const EnergyWatch& ew = monitor.energy_watch();
     j["guards"] = {{"max_overlap_ratio", guard_max_overlap},
                    {"max_speed_m_s", guard_max_speed},

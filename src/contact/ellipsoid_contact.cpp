@@ -46,11 +46,14 @@ struct Problem {
   Vec3 d = Vec3::Zero();
   const Vec3* axis = nullptr;
   double scale = 1;  // length scale of the tolerances (largest semi-axis)
+  // Stop at the first iterate with F < 0 (s > 0: a separating direction
+  // proves the bodies apart; the exact gap is then not needed).
+  bool stop_apart = false;
 };
 
 double value(const Problem& p, const Vec3& n) {
-  double F = std::sqrt(n.dot(*p.Ma * n)) - n.dot(p.d);
-  if (p.Mb) F += std::sqrt(n.dot(*p.Mb * n));
+  double F = std::sqrt(quadratic_form(*p.Ma, n)) - n.dot(p.d);
+  if (p.Mb) F += std::sqrt(quadratic_form(*p.Mb, n));
   return F;
 }
 
@@ -61,13 +64,32 @@ struct Solve {
   bool converged = false;
 };
 
-// Adds sqrt(n^T M n), its gradient and Hessian.
-void add_norm(const Mat3& M, const Vec3& n, double& F, Vec3& g, Mat3& H) {
-  const Vec3 Mn = M * n;
-  const double q = n.dot(Mn), f = std::sqrt(q);
-  F += f;
-  g += Mn / f;
-  H += M / f - Mn * Mn.transpose() / (q * f);
+// One body's term sqrt(n^T M n) of F at n: M n, q = n^T M n and 1/f.
+struct NormTerm {
+  Vec3 Mn;
+  double q, f, inv_f;
+};
+inline NormTerm norm_term(const Mat3& M, const Vec3& n) {
+  NormTerm t;
+  t.Mn = M * n;
+  t.q = n.dot(t.Mn);
+  t.f = std::sqrt(t.q);
+  t.inv_f = 1.0 / t.f;
+  return t;
+}
+// u^T Hess(sqrt(n^T M n)) v = (u^T M v - (u.Mn)(v.Mn) / q) / f, for the
+// tangent vectors u, v (Mv given): no 3 x 3 Hessian is formed.
+inline double hess_uv(const NormTerm& t, const Vec3& u, const Vec3& v, const Vec3& Mv) {
+  return (u.dot(Mv) - u.dot(t.Mn) * v.dot(t.Mn) / t.q) * t.inv_f;
+}
+
+// An orthonormal tangent basis of the unit vector n without a square root
+// (Duff et al., "Building an orthonormal basis, revisited", JCGT 6(1), 2017).
+inline void tangent_basis(const Vec3& n, Vec3& t1, Vec3& t2) {
+  const double sign = std::copysign(1.0, n.z());
+  const double a = -1.0 / (sign + n.z()), b = n.x() * n.y() * a;
+  t1 = Vec3(1.0 + sign * n.x() * n.x() * a, sign * b, -sign * n.x());
+  t2 = Vec3(b, sign + n.y() * n.y() * a, -n.y());
 }
 
 // Minimises F over unit n (over n normal to p.axis if given) from n0.
@@ -81,22 +103,27 @@ Solve minimise(const Problem& p, const Vec3& n0) {
   if (p.axis) n = (n - n.dot(*p.axis) * *p.axis).normalized();
   double F = value(p, n);
   const double gtol = kGradTol * p.scale;
+  if (p.stop_apart && F < 0) {
+    r.n = n, r.F = F, r.converged = true;
+    return r;
+  }
   for (int it = 0; it < kMaxIter; ++it) {
-    double Fh = 0;
-    Vec3 g = -p.d;
-    Mat3 H = Mat3::Zero();
-    add_norm(*p.Ma, n, Fh, g, H);
-    if (p.Mb) add_norm(*p.Mb, n, Fh, g, H);
-    Fh -= n.dot(p.d);
+    const NormTerm ta = norm_term(*p.Ma, n);
+    NormTerm tb{Vec3::Zero(), 1.0, 0.0, 0.0};
+    if (p.Mb) tb = norm_term(*p.Mb, n);
+    const Vec3 g = ta.Mn * ta.inv_f + tb.Mn * tb.inv_f - p.d;
+    const double Fh = ta.f + tb.f - n.dot(p.d);
     Vec3 step;
     bool newton = true;
     if (p.axis) {
       const Vec3 t = p.axis->cross(n).normalized();
-      const double gt = t.dot(g), ht = t.dot(H * t) - Fh;
+      const double gt = t.dot(g);
       if (std::abs(gt) <= gtol) {
         r.converged = true;
         break;
       }
+      double ht = hess_uv(ta, t, t, *p.Ma * t) - Fh;
+      if (p.Mb) ht += hess_uv(tb, t, t, *p.Mb * t);
       double u;
       if (ht > 1e-12 * p.scale) {
         u = -gt / ht;
@@ -107,15 +134,24 @@ Solve minimise(const Problem& p, const Vec3& n0) {
       u = std::clamp(u, -0.5, 0.5);
       step = u * t;
     } else {
-      const Vec3 t1 = any_perpendicular(n), t2 = n.cross(t1);
+      Vec3 t1, t2;
+      tangent_basis(n, t1, t2);
       const double g1 = t1.dot(g), g2 = t2.dot(g);
-      if (std::hypot(g1, g2) <= gtol) {
+      if (g1 * g1 + g2 * g2 <= gtol * gtol) {
         r.converged = true;
         break;
       }
-      const Vec3 Ht1 = H * t1, Ht2 = H * t2;
-      double a = t1.dot(Ht1) - Fh, b = t1.dot(Ht2), c = t2.dot(Ht2) - Fh;
-      const double mean = 0.5 * (a + c), rad = std::hypot(0.5 * (a - c), b);
+      // Tangential Hessian T^T (Hess F) T - F I.
+      const Vec3 Mat1 = *p.Ma * t1, Mat2 = *p.Ma * t2;
+      double a = hess_uv(ta, t1, t1, Mat1) - Fh, b = hess_uv(ta, t1, t2, Mat2),
+             c = hess_uv(ta, t2, t2, Mat2) - Fh;
+      if (p.Mb) {
+        const Vec3 Mbt1 = *p.Mb * t1, Mbt2 = *p.Mb * t2;
+        a += hess_uv(tb, t1, t1, Mbt1);
+        b += hess_uv(tb, t1, t2, Mbt2);
+        c += hess_uv(tb, t2, t2, Mbt2);
+      }
+      const double mean = 0.5 * (a + c), rad = std::sqrt(0.25 * (a - c) * (a - c) + b * b);
       const double lmin = mean - rad;
       if (lmin <= 1e-12 * p.scale) {
         // Indefinite: shift to a positive definite model (a damped step).
@@ -124,12 +160,13 @@ Solve minimise(const Problem& p, const Vec3& n0) {
         a += shift;
         c += shift;
       }
-      const double det = a * c - b * b;
-      double u1 = -(c * g1 - b * g2) / det, u2 = -(a * g2 - b * g1) / det;
-      const double len = std::hypot(u1, u2);
-      if (len > 0.5) {
-        u1 *= 0.5 / len;
-        u2 *= 0.5 / len;
+      const double inv_det = 1.0 / (a * c - b * b);
+      double u1 = -(c * g1 - b * g2) * inv_det, u2 = -(a * g2 - b * g1) * inv_det;
+      const double len2 = u1 * u1 + u2 * u2;
+      if (len2 > 0.25) {
+        const double scale = 0.5 / std::sqrt(len2);
+        u1 *= scale;
+        u2 *= scale;
       }
       step = u1 * t1 + u2 * t2;
     }
@@ -138,7 +175,8 @@ Solve minimise(const Problem& p, const Vec3& n0) {
     double Fn = F;
     bool accepted = false;
     for (int k = 0; k < 40; ++k) {
-      nn = (n + step).normalized();
+      nn = n + step;
+      nn *= 1.0 / nn.norm();
       if (p.axis) nn = (nn - nn.dot(*p.axis) * *p.axis).normalized();
       Fn = value(p, nn);
       if (Fn <= F + 1e-15 * p.scale) {
@@ -155,7 +193,11 @@ Solve minimise(const Problem& p, const Vec3& n0) {
     }
     n = nn;
     F = Fn;
-    if (newton && step.norm() < kStepTol) {
+    if (p.stop_apart && F < 0) {
+      r.converged = true;
+      break;
+    }
+    if (newton && step.squaredNorm() < kStepTol * kStepTol) {
       r.converged = true;
       break;
     }
@@ -170,7 +212,7 @@ Solve minimise(const Problem& p, const Vec3& n0) {
 Solve solve(const Problem& p, const Vec3* starts, int nstarts, const Mat3* Ra, const Mat3* Rb) {
   Vec3 best = starts[0];
   double Fbest = value(p, best.normalized());
-  for (int i = 1; i < nstarts; ++i) {
+  for (int i = 1; i < nstarts && !(p.stop_apart && Fbest < 0); ++i) {
     const double F = value(p, starts[i].normalized());
     if (F < Fbest) {
       Fbest = F;
@@ -181,7 +223,7 @@ Solve solve(const Problem& p, const Vec3* starts, int nstarts, const Mat3* Ra, c
   if (r.converged) return r;
   int iters = r.iters;
   for (const Mat3* R : {Ra, Rb}) {
-    if (!R) continue;
+    if (!R || (p.stop_apart && r.F < 0)) continue;
     for (int k = 0; k < 3; ++k) {
       for (double sgn : {1.0, -1.0}) {
         Vec3 s = sgn * R->col(k);
@@ -246,6 +288,28 @@ Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3
 
 }  // namespace
 
+EllipsoidFrame ellipsoid_frame(const Ellipsoid& e) {
+  EllipsoidFrame f;
+  f.center = e.center;
+  f.R = rotation(e.q);
+  f.axes = e.axes;
+  const Vec3 a2 = e.axes.cwiseProduct(e.axes);
+  f.M = f.R * a2.asDiagonal() * f.R.transpose();
+  f.M_inv = f.R * a2.cwiseInverse().asDiagonal() * f.R.transpose();
+  f.r_max = e.axes.maxCoeff();
+  f.abc = e.axes.prod();
+  return f;
+}
+
+EllipsoidFrame ellipsoid_frame_in(const EllipsoidFrame& f, const Mat3& Rt, const Vec3& origin) {
+  EllipsoidFrame g = f;
+  g.center = Rt * (f.center - origin);
+  g.R = Rt * f.R;
+  g.M = Rt * f.M * Rt.transpose();
+  g.M_inv = Rt * f.M_inv * Rt.transpose();
+  return g;
+}
+
 double ellipsoid_support(const Ellipsoid& e, const Vec3& n) {
   return std::sqrt(n.dot(shape_matrix(e) * n));
 }
@@ -265,43 +329,61 @@ EllipsoidContact ellipsoid_ellipsoid(const Ellipsoid& a, const Ellipsoid& b, Vec
   const Vec3 d = a.center - b.center;
   const double dist = d.norm();
   const double ra = a.axes.maxCoeff(), rb = b.axes.maxCoeff();
-  const Vec3 dhat = dist > 0 ? Vec3(d / dist) : Vec3(Vec3::UnitZ());
   if (dist > ra + rb) {  // bounding spheres apart: no iteration
+    const Vec3 dhat = dist > 0 ? Vec3(d / dist) : Vec3(Vec3::UnitZ());
     out.normal = dhat;
     out.overlap = -(dist - ra - rb);
     out.point = 0.5 * ((a.center - ra * dhat) + (b.center + rb * dhat));
     return out;
   }
-  const Mat3 Ra = rotation(a.q), Rb = rotation(b.q);
-  const Mat3 Ma = Ra * a.axes.cwiseProduct(a.axes).asDiagonal() * Ra.transpose();
-  const Mat3 Mb = Rb * b.axes.cwiseProduct(b.axes).asDiagonal() * Rb.transpose();
+  return ellipsoid_ellipsoid(ellipsoid_frame(a), ellipsoid_frame(b), warm, true);
+}
+
+EllipsoidContact ellipsoid_ellipsoid(const EllipsoidFrame& a, const EllipsoidFrame& b, Vec3* warm,
+                                     bool exact_gap) {
+  EllipsoidContact out;
+  const Vec3 d = a.center - b.center;
   Problem p;
-  p.Ma = &Ma;
-  p.Mb = &Mb;
+  p.Ma = &a.M;
+  p.Mb = &b.M;
   p.d = d;
-  p.scale = std::max(ra, rb);
-  // Starting directions: the warm normal, the centre line, and the direction
-  // (Ma + Mb)^-1 d (exact for spheres, good for near-parallel ellipsoids).
-  std::array<Vec3, 3> starts;
-  int ns = 0;
-  if (warm && warm->allFinite() && warm->norm() > 0.5) starts[ns++] = *warm;
-  starts[ns++] = dhat;
-  const Vec3 pw = (Ma + Mb).ldlt().solve(d);
-  if (pw.norm() > 0) starts[ns++] = pw;
-  const Solve r = solve(p, starts.data(), ns, &Ra, &Rb);
+  p.scale = std::max(a.r_max, b.r_max);
+  p.stop_apart = !exact_gap;
+  const bool have_warm = warm && warm->allFinite() && warm->squaredNorm() > 0.25;
+  Solve r;
+  r.converged = false;
+  int iters = 0;
+  if (have_warm) {
+    // A persistent contact: Newton from last step's normal, nothing else.
+    r = minimise(p, *warm);
+    iters = r.iters;
+  }
+  if (!r.converged) {
+    // Cold start: the centre line and (Ma + Mb)^-1 d (exact for spheres,
+    // good for near-parallel ellipsoids), then the principal axes.
+    std::array<Vec3, 2> starts;
+    int ns = 0;
+    const double dist = d.norm();
+    starts[ns++] = dist > 0 ? Vec3(d / dist) : Vec3(Vec3::UnitZ());
+    const Vec3 pw = (a.M + b.M).ldlt().solve(d);
+    if (pw.norm() > 0) starts[ns++] = pw;
+    const Solve c = solve(p, starts.data(), ns, &a.R, &b.R);
+    iters += c.iters;
+    if (!have_warm || c.converged || c.F < r.F) r = c;
+  }
   const Vec3& n = r.n;
-  const Vec3 Man = Ma * n, Mbn = Mb * n;
-  const double fa = std::sqrt(n.dot(Man)), fb = std::sqrt(n.dot(Mbn));
   out.normal = n;
   out.overlap = r.F;
   out.touching = r.F > 0;
-  out.point = 0.5 * ((a.center - Man / fa) + (b.center + Mbn / fb));
-  const Mat3 K =
-      fa * (Ra * a.axes.cwiseProduct(a.axes).cwiseInverse().asDiagonal() * Ra.transpose()) +
-      fb * (Rb * b.axes.cwiseProduct(b.axes).cwiseInverse().asDiagonal() * Rb.transpose());
-  out.r_eff = equivalent_radius(K, n);
-  out.iterations = r.iters;
+  out.converged = r.converged;
+  out.iterations = iters;
   if (warm) *warm = n;
+  if (!exact_gap && !out.touching) return out;  // apart: no geometry needed
+  const Vec3 Man = a.M * n, Mbn = b.M * n;
+  const double fa = std::sqrt(n.dot(Man)), fb = std::sqrt(n.dot(Mbn));
+  out.point = 0.5 * ((a.center - Man / fa) + (b.center + Mbn / fb));
+  const Mat3 K = fa * a.M_inv + fb * b.M_inv;
+  out.r_eff = equivalent_radius(K, n);
   return out;
 }
 
@@ -318,11 +400,29 @@ EllipsoidContact ellipsoid_plane(const Ellipsoid& a, const Vec3& p, const Vec3& 
   return out;
 }
 
+EllipsoidContact ellipsoid_plane(const EllipsoidFrame& a, const Vec3& p, const Vec3& nrm) {
+  EllipsoidContact out;
+  const Vec3 Mn = a.M * nrm;
+  const double f = std::sqrt(nrm.dot(Mn));
+  const double s = nrm.dot(a.center - p) - f;
+  out.normal = nrm;
+  out.overlap = -s;
+  out.touching = s < 0;
+  out.point = a.center - Mn / f - 0.5 * s * nrm;
+  out.r_eff = a.abc / (f * f);
+  return out;
+}
+
 EllipsoidContact ellipsoid_triangle(const Ellipsoid& a, const Vec3& v0, const Vec3& v1,
+                                    const Vec3& v2, Vec3* warm) {
+  return ellipsoid_triangle(ellipsoid_frame(a), v0, v1, v2, warm);
+}
+
+EllipsoidContact ellipsoid_triangle(const EllipsoidFrame& a, const Vec3& v0, const Vec3& v1,
                                     const Vec3& v2, Vec3* warm) {
   EllipsoidContact out;
   const Vec3& c = a.center;
-  const double rmax = a.axes.maxCoeff();
+  const double rmax = a.r_max;
   const std::array<Vec3, 3> v{v0, v1, v2};
   // Bounding sphere against the triangle: no iteration.
   const Vec3 cp = closest_on_triangle(c, v0, v1, v2);
@@ -333,7 +433,7 @@ EllipsoidContact ellipsoid_triangle(const Ellipsoid& a, const Vec3& v0, const Ve
     out.point = cp + 0.5 * (dc - rmax) * out.normal;
     return out;
   }
-  const Mat3 M = shape_matrix(a);
+  const Mat3& M = a.M;
   Vec3 nf = (v1 - v0).cross(v2 - v0);
   const double area2 = nf.norm();
   const bool has_face = area2 > 1e-14 * rmax * rmax;
@@ -348,7 +448,7 @@ EllipsoidContact ellipsoid_triangle(const Ellipsoid& a, const Vec3& v0, const Ve
     out.overlap = -s;
     out.touching = s < 0;
     out.point = c - Mn / f - 0.5 * s * n;
-    out.r_eff = a.axes.prod() / (f * f);
+    out.r_eff = a.abc / (f * f);
     out.iterations = iters;
     if (warm) *warm = n;
     return out;
@@ -376,7 +476,7 @@ EllipsoidContact ellipsoid_triangle(const Ellipsoid& a, const Vec3& v0, const Ve
   // is the Voronoi region of the lowest point, then the one its failure
   // points to; if neither is valid, every feature is solved and the largest
   // separation (evaluated with the whole triangle) wins.
-  const Mat3 R = rotation(a.q);
+  const Mat3& R = a.R;
   const bool use_warm = warm && warm->allFinite() && warm->norm() > 0.5;
   const double tol = 1e-9 * rmax;
   int iters = 0;

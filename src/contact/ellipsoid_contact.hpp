@@ -22,8 +22,32 @@ struct Ellipsoid {
   Vec3 axes;  // semi-axes along body x, y, z (all > 0)
 };
 
+// An ellipsoid with its per-step matrices, computed once per body and step
+// so that every pair and wall contact of the body reuses them (the pair loop
+// needs M and M^-1 only, never the quaternion). ellipsoid_frame() builds it.
+struct EllipsoidFrame {
+  Vec3 center = Vec3::Zero();
+  Mat3 R = Mat3::Identity();     // body -> world rotation
+  Mat3 M = Mat3::Identity();     // R diag(axes^2) R^T: support function sqrt(n^T M n)
+  Mat3 M_inv = Mat3::Identity(); // R diag(axes^-2) R^T: curvature tensor at the surface
+  Vec3 axes = Vec3::Ones();
+  double r_max = 1;              // largest semi-axis (bounding radius)
+  double abc = 1;                // axes product (Gaussian curvature radius a b c / n^T M n)
+};
+EllipsoidFrame ellipsoid_frame(const Ellipsoid& e);
+// n^T M n of a symmetric M (the squared support function), 9 products.
+inline double quadratic_form(const Mat3& M, const Vec3& n) {
+  const double x = n.x(), y = n.y(), z = n.z();
+  return M(0, 0) * x * x + M(1, 1) * y * y + M(2, 2) * z * z +
+         2.0 * (M(0, 1) * x * y + M(0, 2) * x * z + M(1, 2) * y * z);
+}
+// The same body seen from a frame rotated by Rt (x' = Rt (x - origin)), e.g. a
+// wall's body frame: M' = Rt M Rt^T, without a new quaternion.
+EllipsoidFrame ellipsoid_frame_in(const EllipsoidFrame& f, const Mat3& Rt, const Vec3& origin);
+
 struct EllipsoidContact {
   bool touching = false;
+  bool converged = true;  // false: the Newton search hit its iteration limit (result: best found)
   Vec3 normal = Vec3::Zero();  // unit, from body b (or the wall) towards body a
   double overlap = 0;          // > 0 when touching (penetration depth), else -(gap)
   Vec3 point = Vec3::Zero();   // contact point (world): midpoint of the two support points
@@ -52,11 +76,22 @@ double ellipsoid_curvature_radius(const Ellipsoid& e, const Vec3& n);
 // eigenvalues of the sum of the two curvature tensors on the common tangent
 // plane); r_a r_b / (r_a + r_b) for spheres.
 EllipsoidContact ellipsoid_ellipsoid(const Ellipsoid& a, const Ellipsoid& b, Vec3* warm = nullptr);
+// The step loop's form, on cached frames. A valid warm normal (|warm| > 0.5)
+// is the only start (the pair's previous common normal: a persistent contact
+// converges in one to three Newton steps); the cold starts of the form above
+// are used only when it is absent or its iteration fails. exact_gap = false
+// (the step loop): the search stops at the first direction that proves the
+// bodies apart (s(n) > 0), so `overlap` of a separated pair is only a lower
+// bound of -(gap) and r_eff, point are not computed. The bounding-sphere
+// fast path is the caller's (the step loop tests it before the call).
+EllipsoidContact ellipsoid_ellipsoid(const EllipsoidFrame& a, const EllipsoidFrame& b, Vec3* warm,
+                                     bool exact_gap);
 
 // Half-space wall: plane through p with unit normal nrm pointing into the
 // free side. normal = nrm, r_eff = the ellipsoid's Gaussian radius at its
 // lowest point.
 EllipsoidContact ellipsoid_plane(const Ellipsoid& a, const Vec3& p, const Vec3& nrm);
+EllipsoidContact ellipsoid_plane(const EllipsoidFrame& a, const Vec3& p, const Vec3& nrm);
 
 // Triangle (mesh facet) v0, v1, v2, treated as a thin two-sided convex body:
 // the normal points from the triangle towards the ellipsoid, on the side of
@@ -71,6 +106,8 @@ EllipsoidContact ellipsoid_plane(const Ellipsoid& a, const Vec3& p, const Vec3& 
 // Fast path: the centre farther from the triangle than the largest semi-axis
 // -> touching = false, overlap = -(that distance - largest semi-axis), r_eff 0.
 EllipsoidContact ellipsoid_triangle(const Ellipsoid& a, const Vec3& v0, const Vec3& v1,
+                                    const Vec3& v2, Vec3* warm = nullptr);
+EllipsoidContact ellipsoid_triangle(const EllipsoidFrame& a, const Vec3& v0, const Vec3& v1,
                                     const Vec3& v2, Vec3* warm = nullptr);
 
 }  // namespace seeddem

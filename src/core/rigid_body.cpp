@@ -16,13 +16,34 @@ Vec3 ellipsoid_principal_inertia(double mass, const Vec3& axes) {
 
 namespace {
 
+// sin and cos of a DEM step's rotation angle. The half-angles of a step are
+// small (|x| ~ omega dt / 2 ~ 1e-4-1e-3 rad in a vibrated bed), where the
+// Taylor series to x^9 / x^10 is exact to rounding (the first omitted terms,
+// x^11/11! and x^12/12!, are below 1e-18 relative for |x| <= 0.1) and
+// costs a fraction of libm's sincos, five calls per body and step; larger
+// angles take libm.
+inline void sin_cos(double x, double& s, double& c) {
+  if (std::abs(x) > 0.1) {
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880;
+  constexpr double c2 = -0.5, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320,
+                   c10 = -1.0 / 3628800;
+  const double x2 = x * x;
+  s = x + x * x2 * (s3 + x2 * (s5 + x2 * (s7 + x2 * s9)));
+  c = 1.0 + x2 * (c2 + x2 * (c4 + x2 * (c6 + x2 * (c8 + x2 * c10))));
+}
+
 // One exact sub-flow of T_k = Lb_k^2 inv_I_k / 2 over h: the body turns by
 // theta = h Lb_k inv_I_k about its own axis k, i.e. q <- q * (cos(theta/2),
 // sin(theta/2) e_k), and the body components of the fixed world vector L turn
 // by -theta about e_k (Lb_k itself is invariant, so theta is exact).
 inline void axis_flow(int k, double h, const Vec3& inv_I, Quat& q, Vec3& Lb) {
   const double half = 0.5 * h * Lb[k] * inv_I[k];
-  const double c = std::cos(half), s = std::sin(half);
+  double c, s;
+  sin_cos(half, s, c);
   const int i = (k + 1) % 3, j = (k + 2) % 3;
   // q * p with p = (c, s e_k): (w c - s v_k, c v + w s e_k + s v x e_k), where
   // (v x e_k)_i = v_j and (v x e_k)_j = -v_i.

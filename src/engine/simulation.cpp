@@ -103,6 +103,7 @@ void Simulation::setup() {
   const std::vector<Vec3> f(particles.f.begin(), particles.f.begin() + n);
   const std::vector<Vec3> torque(particles.torque.begin(), particles.torque.begin() + n);
   const std::vector<Vec3> pair_xi = pairs_.xi;
+  const std::vector<Vec3> pair_warm = pair_warm_;  // the searches' warm starts too
   std::vector<Vec3> wall_xi(wall_candidates_.size());
   for (std::size_t k = 0; k < wall_candidates_.size(); ++k) wall_xi[k] = wall_candidates_[k].xi;
   const StepCounters counters = counters_;
@@ -110,6 +111,7 @@ void Simulation::setup() {
   std::copy(f.begin(), f.end(), particles.f.begin());
   std::copy(torque.begin(), torque.end(), particles.torque.begin());
   pairs_.xi = pair_xi;
+  pair_warm_ = pair_warm;
   for (std::size_t k = 0; k < wall_candidates_.size(); ++k) wall_candidates_[k].xi = wall_xi[k];
   counters_ = counters;
   start_ledger();  // the ledger of a continued run starts at the restart
@@ -119,7 +121,7 @@ void Simulation::export_history(HistoryStore& pair, HistoryStore& wall) const {
   pair.clear();
   wall.clear();
   const Particles& cp = contact_view();
-  pairs_.save_history(cp, pair);
+  pairs_.save_history(cp, pair, ellipsoids_ ? &pair_warm_ : nullptr);
   for (const WallCandidate& c : wall_candidates_)
     if (c.touching) wall.add(cp.gid[c.particle], wall_key(c.wall, c.facet), c.xi);
 }
@@ -218,7 +220,7 @@ void Simulation::rebuild() {
     restored_ = false;
   } else {
     const Particles& cp = contact_view();
-    pairs_.save_history(cp, pair_history_);
+    pairs_.save_history(cp, pair_history_, ellipsoids_ ? &pair_warm_ : nullptr);
     for (const WallCandidate& c : wall_candidates_)
       if (c.touching) wall_history_.add(cp.gid[c.particle], wall_key(c.wall, c.facet), c.xi);
   }
@@ -254,7 +256,15 @@ void Simulation::rebuild() {
   grid_.build(cp.x, cp.size(), sub.lo - Vec3::Constant(margin), sub.hi + Vec3::Constant(margin),
               2.0 * max_contact_radius_ + cfg_.skin);
   pairs_.build(cp, grid_, cfg_.skin, pair_history_, multisphere_ ? kSubShift : 0);
-  if (ellipsoids_) pair_warm_.assign(pairs_.size(), Vec3::Zero());
+  if (ellipsoids_) {
+    // The ellipsoid pairs' last normals (warm starts) come back by gid pair.
+    pair_warm_.assign(pairs_.size(), Vec3::Zero());
+    const HistoryStore& store = pair_history_;
+    if (!store.records().empty())
+      for (std::size_t k = 0; k < pairs_.size(); ++k)
+        if (const HistoryRecord* r = store.find_record(cp.gid[pairs_.first[k]], cp.gid[pairs_.second[k]]))
+          pair_warm_[k] = r->normal;
+  }
   build_wall_candidates();
   x_at_build_.assign(cp.x.begin(), cp.x.begin() + cp.n_local);
   wall_pose_at_build_.resize(walls.size());
@@ -684,7 +694,7 @@ void Simulation::wall_forces_compute() {
       const Facet& f = wall.facets[c.facet];
       if (ell) {
         WallHit hit{k, Vec3::Zero(), Feature::face, 0.0};
-        if (ellipsoid_facet_hit(p, i, wall, f, hit)) hits_.push_back(hit);
+        if (ellipsoid_facet_hit(ell_frame_[i], p, i, wall, f, hit)) hits_.push_back(hit);
         continue;
       }
       const ClosestPoint cp = closest_point(f, xb);
@@ -815,7 +825,10 @@ double Simulation::wall_overlap(const WallCandidate& c) const {
   const Facet& f = wall.facets[c.facet];
   if (is_ellipsoid(p, c.particle)) {
     WallHit hit{0, Vec3::Zero(), Feature::face, 0.0};
-    return ellipsoid_facet_hit(p, c.particle, wall, f, hit) ? hit.overlap : 0.0;
+    return ellipsoid_facet_hit(ellipsoid_frame(entry_ellipsoid(p, c.particle)), p, c.particle, wall,
+                               f, hit)
+               ? hit.overlap
+               : 0.0;
   }
   const Vec3 xb = wall.pose.to_body(p.x[c.particle]);
   const ClosestPoint cp = closest_point(f, xb);
@@ -845,7 +858,8 @@ double Simulation::elastic_energy() const {
     double ov = 0.0, R = p.radius[i];
     if (is_ellipsoid(p, i)) {
       WallHit hit{0, Vec3::Zero(), Feature::face, 0.0};
-      if (ellipsoid_facet_hit(p, i, walls[c.wall], walls[c.wall].facets[c.facet], hit))
+      if (ellipsoid_facet_hit(ellipsoid_frame(entry_ellipsoid(p, i)), p, i, walls[c.wall],
+                              walls[c.wall].facets[c.facet], hit))
         ov = hit.overlap, R = hit.r_eff;
     } else {
       ov = wall_overlap(c);

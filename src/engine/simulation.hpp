@@ -85,6 +85,14 @@ struct StepCounters {
   long long rebuilds = 0;
   long long lost_particles = 0;    // left the domain box
   long long contacts_started = 0;  // pair contacts that began (this rank)
+  // True ellipsoids: pairs inside their bounding spheres proved apart by
+  // the last normal, contact searches run (the other such pairs), their
+  // Newton steps, and the searches that hit the iteration
+  // limit (the best normal found is used; warned once, summary.json).
+  long long ellipsoid_certificates = 0;  // pairs proved apart by the last normal alone
+  long long ellipsoid_searches = 0;
+  long long ellipsoid_newton_steps = 0;
+  long long ellipsoid_search_failures = 0;
 };
 
 class Simulation {
@@ -190,6 +198,9 @@ class Simulation {
   // normal of each listed pair as the Newton warm start).
   bool ellipsoids_ = false;
   std::vector<Vec3> pair_warm_;
+  // Per contact-view entry, this step's frame (R, M, M^-1): computed once
+  // per step before the pair loop, reused by every pair and wall contact.
+  std::vector<EllipsoidFrame> ell_frame_;
   Particles sub_;
   std::vector<int> sub_body_;     // body (local index) of each entry
   std::vector<Vec3> sub_offset_;  // body-frame offset of each entry
@@ -229,10 +240,13 @@ class Simulation {
   // True ellipsoids (simulation_ellipsoid.cpp).
   bool is_ellipsoid(const Particles& cp, int i) const { return ellipsoids_ && cp.shape[i] >= 0; }
   Ellipsoid entry_ellipsoid(const Particles& cp, int i) const;
+  void update_ellipsoid_frames();
+  void count_search(const EllipsoidContact& c, std::int64_t gid_a, std::int64_t gid_b);
   void pair_forces_ellipsoids();
-  // Contact of ellipsoid entry i with facet f of `wall` (body frame).
-  bool ellipsoid_facet_hit(const Particles& cp, int i, const Wall& wall, const Facet& f,
-                           WallHit& hit) const;
+  // Contact of ellipsoid entry i (world frame `e`: the step's cached frame
+  // in the force loop, a fresh one in diagnostics) with facet f of `wall`.
+  bool ellipsoid_facet_hit(const EllipsoidFrame& e, const Particles& cp, int i, const Wall& wall,
+                           const Facet& f, WallHit& hit) const;
   // Overlap and R* of a listed pair / wall candidate, any shape (diagnostics).
   double pair_overlap(const Particles& cp, int a, int b, double* r_eff) const;
 

@@ -5,6 +5,18 @@
 // lever arms from the contact point. Entries that are spheres meet an
 // ellipsoid as a ball (equal semi-axes); sphere-sphere pairs of a mixed
 // scene take the sphere kernel.
+//
+// Cost structure (scaling/shapes/README.md, issue 19): per step every
+// entry's frame (R, M = R A^2 R^T, M^-1) is computed once, so a pair costs
+// no quaternion or matrix product of its own; a listed pair whose bounding
+// spheres are apart costs one distance; a pair inside them starts from the
+// last step's normal, which for a pair still apart is a separating
+// direction (one support evaluation proves it) and for a persistent contact
+// converges in one to three Newton steps. The normal is kept per pair while
+// the bounding spheres overlap, carried through list rebuilds, migration
+// and checkpoints with the contact history (HistoryRecord::normal).
+#include <cstdio>
+
 #include "engine/simulation.hpp"
 #include "engine/sphere_pair.hpp"
 
@@ -15,10 +27,44 @@ Ellipsoid Simulation::entry_ellipsoid(const Particles& cp, int i) const {
   return {cp.x[i], Quat::Identity(), Vec3::Constant(cp.radius[i])};
 }
 
+void Simulation::update_ellipsoid_frames() {
+  const Particles& p = contact_view();
+  const std::size_t n = p.size();
+  if (ell_frame_.size() < n) ell_frame_.resize(n);  // grows at rebuilds only
+  for (std::size_t i = 0; i < n; ++i) {
+    EllipsoidFrame& f = ell_frame_[i];
+    if (is_ellipsoid(p, static_cast<int>(i))) {
+      f = ellipsoid_frame({p.x[i], p.q[i], shapes.shapes[p.shape[i]].axes});
+    } else {  // a sphere among ellipsoids: a ball
+      const double r = p.radius[i];
+      f.center = p.x[i];
+      f.R.setIdentity();
+      f.M = (r * r) * Mat3::Identity();
+      f.M_inv = (1.0 / (r * r)) * Mat3::Identity();
+      f.axes = Vec3::Constant(r);
+      f.r_max = r;
+      f.abc = r * r * r;
+    }
+  }
+}
+
+void Simulation::count_search(const EllipsoidContact& c, std::int64_t gid_a, std::int64_t gid_b) {
+  ++counters_.ellipsoid_searches;
+  counters_.ellipsoid_newton_steps += c.iterations;
+  if (c.converged) return;
+  if (counters_.ellipsoid_search_failures++ == 0)
+    std::fprintf(stderr,
+                 "warning: the ellipsoid contact search did not converge (bodies %lld and %lld, "
+                 "step %lld): the best normal found is used; further failures are only counted "
+                 "(summary.json cost.ellipsoid_search_failures)\n",
+                 static_cast<long long>(gid_a), static_cast<long long>(gid_b), step_);
+}
+
 void Simulation::pair_forces_ellipsoids() {
   Particles& p = contact_view();
   const std::size_t nlocal = p.n_local;
   const double dt = cfg_.dt;
+  update_ellipsoid_frames();
   const SpherePairView view(p, pairs_);
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const int a = pairs_.first[k], b = pairs_.second[k];
@@ -27,22 +73,30 @@ void Simulation::pair_forces_ellipsoids() {
                               diss_power_);
       continue;
     }
-    // Bounding spheres apart: no contact (the fast path of the geometry).
     const Vec3 d = p.x[a] - p.x[b];
     const double rsum = p.radius[a] + p.radius[b];
+    Vec3& warm = pair_warm_[k];
     EllipsoidContact c;
     if (d.squaredNorm() < rsum * rsum) {
-      const Ellipsoid ea = entry_ellipsoid(p, a), eb = entry_ellipsoid(p, b);
-      // Separating-axis certificate before the Newton solve: if the gap
-      // along the last normal (or the centre line) is positive the bodies
-      // are apart, exactly (any direction with s(n) > 0 proves it). Most
-      // listed pairs of a bed are neighbours, not contacts.
-      auto gap = [&](const Vec3& n) {
-        return n.dot(d) - ellipsoid_support(ea, n) - ellipsoid_support(eb, n);
-      };
-      const Vec3& w = pair_warm_[k];
-      const bool apart = (w.squaredNorm() > 0.25 && gap(w) > 0.0) || gap(d.normalized()) > 0.0;
-      if (!apart) c = ellipsoid_ellipsoid(ea, eb, &pair_warm_[k]);
+      // Inside the bounding spheres. Most such pairs of a bed are
+      // neighbours, not contacts (5.6 of 6.6 a body in the vibrated bed),
+      // and the last normal, still separating, proves it exactly with one
+      // support evaluation: s(w) = w.d - h_a(w) - h_b(w) > 0.
+      const EllipsoidFrame &fa = ell_frame_[a], &fb = ell_frame_[b];
+      if (warm.squaredNorm() > 0.25 &&
+          warm.dot(d) > std::sqrt(quadratic_form(fa.M, warm)) + std::sqrt(quadratic_form(fb.M, warm))) {
+        ++counters_.ellipsoid_certificates;  // apart: c stays "not touching"
+      } else {
+        // Otherwise the search, from the last normal; it returns at the
+        // first separating direction (exact_gap = false).
+        c = ellipsoid_ellipsoid(fa, fb, &warm, false);
+        count_search(c, p.gid[a], p.gid[b]);
+      }
+    } else {
+      // Bounding spheres apart: no contact, and the normal is forgotten,
+      // so the pair's state depends on its trajectory only (not on when
+      // the lists were rebuilt: restarts continue bit for bit).
+      warm.setZero();
     }
     if (!c.touching || c.overlap <= 0.0) {
       if (pairs_.touching[k]) {
@@ -57,7 +111,7 @@ void Simulation::pair_forces_ellipsoids() {
     g.normal = c.normal;  // from b towards a (a has the lower gid)
     g.overlap = c.overlap;
     g.r_eff = c.r_eff;
-    g.m_eff = p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]);
+    g.m_eff = pairs_.m_eff[k];
     const Vec3 arm_a = c.point - p.x[a], arm_b = c.point - p.x[b];
     g.v_contact = p.v[a] + p.omega[a].cross(arm_a) - p.v[b] - p.omega[b].cross(arm_b);
     g.omega_rel = p.omega[a] - p.omega[b];
@@ -76,12 +130,15 @@ void Simulation::pair_forces_ellipsoids() {
   }
 }
 
-bool Simulation::ellipsoid_facet_hit(const Particles& cp, int i, const Wall& wall, const Facet& f,
-                                     WallHit& hit) const {
-  // Work in the wall's body frame, where the facets are stored.
-  Ellipsoid e = entry_ellipsoid(cp, i);
-  e.center = wall.pose.to_body(e.center);
-  e.q = Quat(wall.pose.R.transpose()) * e.q;
+bool Simulation::ellipsoid_facet_hit(const EllipsoidFrame& world, const Particles& cp, int i,
+                                     const Wall& wall, const Facet& f, WallHit& hit) const {
+  // Work in the wall's body frame, where the facets are stored. A wall that
+  // only translates (R = I) sees the world frame shifted; a turning wall
+  // rotates the frame's matrices (no new quaternion).
+  EllipsoidFrame e = wall.pose.R == Mat3::Identity()
+                         ? world
+                         : ellipsoid_frame_in(world, wall.pose.R.transpose(), Vec3::Zero());
+  e.center = wall.pose.to_body(cp.x[i]);
   EllipsoidContact c;
   switch (f.kind) {
     case FacetKind::plane:
@@ -93,7 +150,8 @@ bool Simulation::ellipsoid_facet_hit(const Particles& cp, int i, const Wall& wal
     case FacetKind::rectangle: {
       // Two-sided, like the sphere's rectangle: the face towards the centre.
       const Vec3 n = (e.center - f.a).dot(f.n) >= 0 ? f.n : Vec3(-f.n);
-      const Vec3 low = ellipsoid_support_point(e, -n) - f.a;
+      const Vec3 Mn = e.M * n;
+      const Vec3 low = e.center - Mn / std::sqrt(n.dot(Mn)) - f.a;  // support point along -n
       if (std::abs(low.dot(f.u)) <= f.hu && std::abs(low.dot(f.w)) <= f.hw) {
         c = ellipsoid_plane(e, f.a, n);
       } else {

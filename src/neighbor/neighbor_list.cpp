@@ -28,18 +28,23 @@ void HistoryStore::finalize() {
   records_.swap(sorted);
 }
 
-Vec3 HistoryStore::find(std::int64_t a, std::int64_t b) const {
+const HistoryRecord* HistoryStore::find_record(std::int64_t a, std::int64_t b) const {
   if (!first_.empty()) {
     const std::int64_t k = a - key0_;
-    if (k < 0 || k + 1 >= static_cast<std::int64_t>(first_.size())) return Vec3::Zero();
+    if (k < 0 || k + 1 >= static_cast<std::int64_t>(first_.size())) return nullptr;
     for (int r = first_[k]; r < first_[k + 1]; ++r)
-      if (records_[r].key_b == b) return records_[r].xi;
-    return Vec3::Zero();
+      if (records_[r].key_b == b) return &records_[r];
+    return nullptr;
   }
   const HistoryRecord key{a, b, Vec3::Zero()};
   auto it = std::lower_bound(records_.begin(), records_.end(), key);
-  if (it != records_.end() && it->key_a == a && it->key_b == b) return it->xi;
-  return Vec3::Zero();
+  if (it != records_.end() && it->key_a == a && it->key_b == b) return &*it;
+  return nullptr;
+}
+
+Vec3 HistoryStore::find(std::int64_t a, std::int64_t b) const {
+  const HistoryRecord* r = find_record(a, b);
+  return r ? r->xi : Vec3::Zero();
 }
 
 void CellGrid::build(const std::vector<Vec3>& x, std::size_t n, const Vec3& lo, const Vec3& hi,
@@ -166,14 +171,18 @@ void NeighborList::build(const Particles& p, const CellGrid& grid, double skin,
   }
 }
 
-void NeighborList::save_history(const Particles& p, HistoryStore& store) const {
+void NeighborList::save_history(const Particles& p, HistoryStore& store,
+                                const std::vector<Vec3>* normals) const {
   for (std::size_t k = 0; k < first.size(); ++k) {
-    if (!touching[k]) continue;
+    const bool has_normal = normals && !(*normals)[k].isZero(0.0);
+    if (!touching[k] && !has_normal) continue;
+    const Vec3 spring = touching[k] ? xi[k] : Vec3::Zero();
+    const Vec3 normal = has_normal ? (*normals)[k] : Vec3::Zero();
     const auto a = p.gid[first[k]], b = p.gid[second[k]];
     if (a < b)
-      store.add(a, b, xi[k]);
+      store.add(a, b, spring, normal);
     else
-      store.add(b, a, xi[k]);
+      store.add(b, a, spring, -normal);
   }
 }
 

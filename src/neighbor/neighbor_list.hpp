@@ -24,6 +24,9 @@ namespace seeddem {
 struct HistoryRecord {
   std::int64_t key_a, key_b;  // key_a < key_b (or particle gid, facet id for walls)
   Vec3 xi;
+  // Ellipsoid pairs: the last common normal (from key_b's body towards
+  // key_a's), the warm start of the next contact search; zero otherwise.
+  Vec3 normal = Vec3::Zero();
   bool operator<(const HistoryRecord& o) const {
     return key_a < o.key_a || (key_a == o.key_a && key_b < o.key_b);
   }
@@ -32,8 +35,8 @@ struct HistoryRecord {
 class HistoryStore {
  public:
   void clear() { records_.clear(), first_.clear(); }
-  void add(std::int64_t a, std::int64_t b, const Vec3& xi) {
-    records_.push_back({a, b, xi});
+  void add(std::int64_t a, std::int64_t b, const Vec3& xi, const Vec3& normal = Vec3::Zero()) {
+    records_.push_back({a, b, xi, normal});
     first_.clear();
   }
   // Sorts. When the first keys are dense (particle gids: at most a few
@@ -43,6 +46,8 @@ class HistoryStore {
   void finalize();
   // Returns the stored xi or zero.
   Vec3 find(std::int64_t a, std::int64_t b) const;
+  // The stored record or null.
+  const HistoryRecord* find_record(std::int64_t a, std::int64_t b) const;
   std::vector<HistoryRecord>& records() {
     first_.clear();  // the caller may change them: the index is dropped
     return records_;
@@ -103,8 +108,11 @@ class NeighborList {
   // (the sub-spheres of one rigid body) are never paired.
   void build(const Particles& p, const CellGrid& grid, double skin, const HistoryStore& store,
              int exclude_shift = 0);
-  // Saves the springs of the pairs that are in contact into `store`.
-  void save_history(const Particles& p, HistoryStore& store) const;
+  // Saves the springs of the pairs that are in contact into `store`. With
+  // `normals` (ellipsoid scenes: one per pair), also the pairs that carry a
+  // last normal, with it.
+  void save_history(const Particles& p, HistoryStore& store,
+                    const std::vector<Vec3>* normals = nullptr) const;
   std::size_t contacts() const;
 };
 

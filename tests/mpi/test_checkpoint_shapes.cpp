@@ -4,6 +4,7 @@
 // continued run follows the uninterrupted one (tests/mpi/test_checkpoint.cpp
 // does the same for spheres).
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <mpi.h>
 #include <unistd.h>
 
@@ -24,9 +25,17 @@ namespace {
 const Vec3 kRice{2.85e-3, 1.55e-3, 1.35e-3};  // semi-axes (m), docs/shapes.md
 constexpr int kBodies = 400;
 
-Shape rice_shape() {
-  const ClumpTemplate t = fill_ellipsoid(kRice, 5);
+Shape rice_shape(ShapeKind kind = ShapeKind::multisphere) {
   Shape s;
+  if (kind == ShapeKind::ellipsoid) {
+    s.name = "rice";
+    s.kind = ShapeKind::ellipsoid;
+    s.axes = kRice;
+    s.bounding_radius = kRice.maxCoeff();
+    s.volume = ellipsoid_volume(kRice);
+    return s;
+  }
+  const ClumpTemplate t = fill_ellipsoid(kRice, 5);
   s.name = "rice";
   s.kind = ShapeKind::multisphere;
   s.axes = kRice;
@@ -41,14 +50,16 @@ Shape rice_shape() {
 // onto the bottom that moves at 11 Hz, 4 mm, off-vertical: bodies collide,
 // turn and cross the slab boundary within the 3000 steps before the
 // checkpoint.
-std::unique_ptr<Simulation> clump_bed(MPI_Comm comm, int sort_interval) {
+// kind = ellipsoid: the same bed of true ellipsoids (their own, larger dt).
+std::unique_ptr<Simulation> clump_bed(MPI_Comm comm, int sort_interval,
+                                      ShapeKind kind = ShapeKind::multisphere) {
   MaterialTable mats;
   mats.add_material({"seed", 1080, 5e6, 0.25});
   mats.add_material({"al", 2810, 7.17e10, 0.33});
   mats.set_interaction(0, 0, {0.48, 0.42, 0.0});
   mats.set_interaction(0, 1, {0.32, 0.48, 0.0});
-  const Shape shape = rice_shape();
-  double r_min = 1e300;
+  const Shape shape = rice_shape(kind);
+  double r_min = kind == ShapeKind::ellipsoid ? kRice.minCoeff() : 1e300;
   for (const SubSphere& s : shape.spheres) r_min = std::min(r_min, s.radius);
   SimulationConfig cfg;
   cfg.dt = 0.2 * rayleigh_time_step(r_min, 1080, 5e6, 0.25);
@@ -303,6 +314,71 @@ TEST_F(ClumpRestart, ACheckpointOfClumpsIsRefusedByASphereScene) {
   auto sim = clump_bed(MPI_COMM_WORLD, 0);
   sim->shapes = ShapeTable{};
   EXPECT_THROW(read_checkpoint(MPI_COMM_WORLD, path, *sim), OutputError);
+}
+
+// True ellipsoids: the checkpoint also carries each pair's last common
+// normal (the warm start of the contact search), so the continued run
+// searches from where the uninterrupted one stood and follows it bit for
+// bit (measured 0 m, 0 rad after 40 steps on 2 and 3 ranks). Without the
+// normals the restarted searches start cold and converge to the same
+// contacts within the solver tolerance, not to the same bits: the second
+// half of the test shows that the comparison sees that difference.
+class EllipsoidRestart : public ::testing::Test {
+ protected:
+  static constexpr int kSettle = 1500, kContinue = 40;
+  int rank = 0, size = 1;
+  std::string path;
+  std::map<std::int64_t, BodyState> end_short;
+  void TearDown() override {
+    MPI_Barrier(MPI_COMM_WORLD);
+    if (rank == 0) std::filesystem::remove(path);
+  }
+};
+
+TEST_F(EllipsoidRestart, TheWarmNormalsTravelWithTheCheckpoint) {
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  path = shared_path("ellipsoid_restart");
+  long long contacts = 0;
+  {
+    auto sim = clump_bed(MPI_COMM_WORLD, SimulationConfig{}.sort_interval, ShapeKind::ellipsoid);
+    sim->setup();
+    sim->run(kSettle);
+    write_checkpoint(MPI_COMM_WORLD, path, *sim, info_of(*sim, size), RunState{});
+    contacts = sim->contact_count();
+    sim->run(kContinue);
+    end_short = gather(*sim, MPI_COMM_WORLD);
+  }
+  ASSERT_GT(contacts, 50);
+  double gap[2][2];
+  for (int drop_normals = 0; drop_normals < 2; ++drop_normals) {
+    auto sim = clump_bed(MPI_COMM_WORLD, SimulationConfig{}.sort_interval, ShapeKind::ellipsoid);
+    if (drop_normals) {
+      // The checkpoint without /history/pair/normal: what a checkpoint of
+      // the previous version holds (it must still be read).
+      MPI_Barrier(MPI_COMM_WORLD);
+      if (rank == 0) {
+        const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+        ASSERT_GE(f, 0);
+        ASSERT_GE(H5Ldelete(f, "/history/pair/normal", H5P_DEFAULT), 0);
+        H5Fclose(f);
+      }
+      MPI_Barrier(MPI_COMM_WORLD);
+    }
+    read_checkpoint(MPI_COMM_WORLD, path, *sim);
+    sim->setup();
+    sim->run(kContinue);
+    std::tie(gap[drop_normals][0], gap[drop_normals][1]) =
+        max_gaps(end_short, gather(*sim, MPI_COMM_WORLD));
+  }
+  if (rank == 0)
+    std::printf(
+        "[measured] ellipsoids, %d ranks, %lld contacts at the checkpoint, after %d steps: "
+        "with the normals %.3e m, %.3e rad; without %.3e m, %.3e rad\n",
+        size, contacts, kContinue, gap[0][0], gap[0][1], gap[1][0], gap[1][1]);
+  EXPECT_LT(gap[0][0], 1e-12);
+  EXPECT_LT(gap[0][1], 1e-9);
+  EXPECT_GT(gap[1][0] + gap[1][1], gap[0][0] + gap[0][1]);
 }
 
 }  // namespace

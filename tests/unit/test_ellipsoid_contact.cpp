@@ -563,6 +563,76 @@ TEST(EllipsoidContact, WarmStartAgreesAndConvergesInFewSteps) {
       warm_total / 200.0, warm_max, cold_total / 200.0, tri_warm / 100.0, tri_cold / 100.0);
 }
 
+TEST(EllipsoidContact, StepLoopFormIsTheExactSearch) {
+  // The step loop's form (cached frames, warm normal as the only start,
+  // stop at the first separating direction) against the exact form on 2000
+  // random rice pairs inside their bounding spheres, overlapping and apart:
+  // the same touching verdict for every pair; for touching pairs the same
+  // overlap (1e-12 mm), normal (1e-8 rad), contact point (1e-10 mm) and R*
+  // (1e-10 relative). Then 400 touching pairs followed over 30 DEM-like
+  // steps (each 1e-4 mm and 2e-4 rad per step, the per-step motion of a
+  // vibrated bed at dt = 25 us), warm-started from the last normal: at most
+  // 3 Newton steps a search after the first, and the result within the
+  // same tolerances of a cold search of the same configuration.
+  std::mt19937 g(11);
+  std::uniform_real_distribution<double> target(-0.4, 0.4);
+  int touching = 0, apart = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Ellipsoid a = rice(Vec3::Zero(), random_quat(g));
+    Ellipsoid b = rice(Vec3::Zero(), random_quat(g));
+    const Vec3 u = random_unit(g);
+    b.center = -(h(shape(a), u) + h(shape(b), u) + target(g)) * u;
+    if (b.center.norm() >= 2 * kA) continue;  // the caller's bounding-sphere test
+    const EllipsoidContact exact = ellipsoid_ellipsoid(a, b);
+    Vec3 w = Vec3::Zero();
+    const EllipsoidContact fast =
+        ellipsoid_ellipsoid(ellipsoid_frame(a), ellipsoid_frame(b), &w, false);
+    ASSERT_EQ(fast.touching, exact.touching) << "pair " << k;
+    EXPECT_TRUE(fast.converged);
+    if (!exact.touching) {
+      ++apart;
+      EXPECT_LE(fast.overlap, 0.0);  // a lower bound of -(gap) that proves it
+      continue;
+    }
+    ++touching;
+    EXPECT_NEAR(fast.overlap, exact.overlap, 1e-12);
+    EXPECT_LT(angle(fast.normal, exact.normal), 1e-8);
+    EXPECT_LT((fast.point - exact.point).norm(), 1e-10);
+    EXPECT_NEAR(fast.r_eff, exact.r_eff, 1e-10 * exact.r_eff);
+  }
+  EXPECT_GT(touching, 300);
+  EXPECT_GT(apart, 300);
+  int warm_steps = 0, warm_max = 0, searches = 0;
+  for (int k = 0; k < 400; ++k) {
+    Ellipsoid a = rice(Vec3::Zero(), random_quat(g));
+    Ellipsoid b = rice(Vec3::Zero(), random_quat(g));
+    const Vec3 u = random_unit(g);
+    b.center = -(h(shape(a), u) + h(shape(b), u) - 0.05) * u;
+    const Vec3 va = random_unit(g), wa = random_unit(g), wb = random_unit(g);
+    Vec3 w = Vec3::Zero();
+    ellipsoid_ellipsoid(ellipsoid_frame(a), ellipsoid_frame(b), &w, false);
+    for (int step = 0; step < 30; ++step) {
+      a.center += 1e-4 * va;
+      a.q = Quat(Eigen::AngleAxisd(2e-4, wa)) * a.q;
+      b.q = Quat(Eigen::AngleAxisd(2e-4, wb)) * b.q;
+      const EllipsoidContact c = ellipsoid_ellipsoid(ellipsoid_frame(a), ellipsoid_frame(b), &w, false);
+      const EllipsoidContact cold = ellipsoid_ellipsoid(a, b);
+      ASSERT_EQ(c.touching, cold.touching);
+      if (!c.touching) break;
+      EXPECT_NEAR(c.overlap, cold.overlap, 1e-12);
+      EXPECT_LT(angle(c.normal, cold.normal), 1e-8);
+      warm_steps += c.iterations;
+      warm_max = std::max(warm_max, c.iterations);
+      ++searches;
+    }
+  }
+  EXPECT_LE(warm_max, 3);
+  std::printf(
+      "[ellipsoid step-loop search] %d touching, %d apart pairs agree with the exact search; "
+      "persistent contacts: %.2f Newton steps per warm search (max %d, %d searches)\n",
+      touching, apart, static_cast<double>(warm_steps) / searches, warm_max, searches);
+}
+
 TEST(EllipsoidContact, CurvatureRadii) {
   // Tip of semi-axis a: principal radii b^2/a and c^2/a, Gaussian radius
   // b c / a (1e-12). Elsewhere K = 1 / (a^2 b^2 c^2 (x^2/a^4 + y^2/b^4 +
