@@ -393,7 +393,6 @@ def seeddem_observables(h5path, plan):
         ke_steps = [S + W - j * ks for j in range(plan["ke_repeat"])]
         trans, rot = [], []
         vol = f["shapes"]["volume"][...]
-        dens = None
         for name in f["snapshots"]:
             g = f["snapshots"][name]
             st = int(g.attrs["step"])
