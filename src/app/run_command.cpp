@@ -355,7 +355,8 @@ int run_command(const RunOptions& opt) {
   MPI_Bcast(&guard_seconds, 1, MPI_DOUBLE, 0, comm);
   const long long soft_capped = sim.decomposition().sum(soft.capped);
   const StepCounters& sc = sim.counters();
-  const long long ell_certificates = sim.decomposition().sum(sc.ellipsoid_certificates),
+  const long long ell_listed = sim.decomposition().sum(sc.ellipsoid_listed_pairs),
+                  ell_certificates = sim.decomposition().sum(sc.ellipsoid_certificates),
                   ell_searches = sim.decomposition().sum(sc.ellipsoid_searches),
                   ell_steps = sim.decomposition().sum(sc.ellipsoid_newton_steps),
                   ell_failures = sim.decomposition().sum(sc.ellipsoid_search_failures);
@@ -402,6 +403,7 @@ int run_command(const RunOptions& opt) {
         {"guard_share", wall > 0 ? guard_seconds / wall : 0.0}};
     if (sim.shapes.has_ellipsoid()) {
       // This run's (since its start or restart) ellipsoid contact searches.
+      j["cost"]["ellipsoid_listed_pair_evaluations"] = ell_listed;
       j["cost"]["ellipsoid_pairs_proved_apart_by_last_normal"] = ell_certificates;
       j["cost"]["ellipsoid_contact_searches"] = ell_searches;
       j["cost"]["ellipsoid_newton_steps_per_search"] =

@@ -16,6 +16,14 @@ constexpr int kMaxIter = 60;
 // leaves an error of order kStepTol^2 in the normal, ~1e-14 rad, and ~1e-28
 // (relative) in s: far below the 1e-12 relative target on s.
 constexpr double kStepTol = 1e-7;
+// Tracking (the step loop's warm-started searches of persistent contacts,
+// whose normal drifts by ~omega dt ~ 1e-4 rad a step): one full Newton step
+// shorter than this is accepted without a second iteration. Newton's
+// quadratic convergence leaves the normal within ~kTrackStep^2 x O(1) rad
+// of the converged one and the overlap within ~1e-15 relative (measured:
+// EllipsoidContact.StepLoopFormIsTheExactSearch), and the next step's
+// search starts from there, so the error does not accumulate.
+constexpr double kTrackStep = 1e-3;
 // Tangential gradient of s below kGradTol * scale: stationary; the normal is
 // then within ~kGradTol rad of the maximiser and s within ~1e-20 relative.
 constexpr double kGradTol = 1e-10;
@@ -49,6 +57,7 @@ struct Problem {
   // Stop at the first iterate with F < 0 (s > 0: a separating direction
   // proves the bodies apart; the exact gap is then not needed).
   bool stop_apart = false;
+  bool track = false;  // accept one full Newton step shorter than kTrackStep
 };
 
 double value(const Problem& p, const Vec3& n) {
@@ -67,20 +76,20 @@ struct Solve {
 // One body's term sqrt(n^T M n) of F at n: M n, q = n^T M n and 1/f.
 struct NormTerm {
   Vec3 Mn;
-  double q, f, inv_f;
+  double f, inv_f, inv_q;
 };
 inline NormTerm norm_term(const Mat3& M, const Vec3& n) {
   NormTerm t;
   t.Mn = M * n;
-  t.q = n.dot(t.Mn);
-  t.f = std::sqrt(t.q);
+  t.f = std::sqrt(n.dot(t.Mn));
   t.inv_f = 1.0 / t.f;
+  t.inv_q = t.inv_f * t.inv_f;
   return t;
 }
 // u^T Hess(sqrt(n^T M n)) v = (u^T M v - (u.Mn)(v.Mn) / q) / f, for the
 // tangent vectors u, v (Mv given): no 3 x 3 Hessian is formed.
 inline double hess_uv(const NormTerm& t, const Vec3& u, const Vec3& v, const Vec3& Mv) {
-  return (u.dot(Mv) - u.dot(t.Mn) * v.dot(t.Mn) / t.q) * t.inv_f;
+  return (u.dot(Mv) - u.dot(t.Mn) * v.dot(t.Mn) * t.inv_q) * t.inv_f;
 }
 
 // An orthonormal tangent basis of the unit vector n without a square root
@@ -109,7 +118,7 @@ Solve minimise(const Problem& p, const Vec3& n0) {
   }
   for (int it = 0; it < kMaxIter; ++it) {
     const NormTerm ta = norm_term(*p.Ma, n);
-    NormTerm tb{Vec3::Zero(), 1.0, 0.0, 0.0};
+    NormTerm tb{Vec3::Zero(), 0.0, 0.0, 0.0};
     if (p.Mb) tb = norm_term(*p.Mb, n);
     const Vec3 g = ta.Mn * ta.inv_f + tb.Mn * tb.inv_f - p.d;
     const double Fh = ta.f + tb.f - n.dot(p.d);
@@ -197,7 +206,8 @@ Solve minimise(const Problem& p, const Vec3& n0) {
       r.converged = true;
       break;
     }
-    if (newton && step.squaredNorm() < kStepTol * kStepTol) {
+    if (newton && (step.squaredNorm() < kStepTol * kStepTol ||
+                   (p.track && step.squaredNorm() < kTrackStep * kTrackStep))) {
       r.converged = true;
       break;
     }
@@ -293,9 +303,15 @@ EllipsoidFrame ellipsoid_frame(const Ellipsoid& e) {
   f.center = e.center;
   f.R = rotation(e.q);
   f.axes = e.axes;
-  const Vec3 a2 = e.axes.cwiseProduct(e.axes);
-  f.M = f.R * a2.asDiagonal() * f.R.transpose();
-  f.M_inv = f.R * a2.cwiseInverse().asDiagonal() * f.R.transpose();
+  // M = sum_k a_k^2 r_k r_k^T (r_k: the columns of R), M^-1 with a_k^-2:
+  // symmetric, so 6 entries each.
+  const Vec3 a2 = e.axes.cwiseProduct(e.axes), ia2 = a2.cwiseInverse();
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) {
+      const Vec3 rr = f.R.row(i).transpose().cwiseProduct(f.R.row(j).transpose());
+      f.M(i, j) = f.M(j, i) = rr.dot(a2);
+      f.M_inv(i, j) = f.M_inv(j, i) = rr.dot(ia2);
+    }
   f.r_max = e.axes.maxCoeff();
   f.abc = e.axes.prod();
   return f;
@@ -355,7 +371,9 @@ EllipsoidContact ellipsoid_ellipsoid(const EllipsoidFrame& a, const EllipsoidFra
   int iters = 0;
   if (have_warm) {
     // A persistent contact: Newton from last step's normal, nothing else.
+    p.track = !exact_gap;
     r = minimise(p, *warm);
+    p.track = false;
     iters = r.iters;
   }
   if (!r.converged) {

@@ -35,6 +35,17 @@ struct EllipsoidFrame {
   double abc = 1;                // axes product (Gaussian curvature radius a b c / n^T M n)
 };
 EllipsoidFrame ellipsoid_frame(const Ellipsoid& e);
+// The six entries of a symmetric M (xx, yy, zz, xy, xz, yz): the step loop's
+// compact copy of each body's M for the separating-axis certificate.
+struct Sym3 {
+  double xx, yy, zz, xy, xz, yz;
+};
+inline Sym3 sym3(const Mat3& M) { return {M(0, 0), M(1, 1), M(2, 2), M(0, 1), M(0, 2), M(1, 2)}; }
+inline double quadratic_form(const Sym3& M, const Vec3& n) {
+  const double x = n.x(), y = n.y(), z = n.z();
+  return M.xx * x * x + M.yy * y * y + M.zz * z * z +
+         2.0 * (M.xy * x * y + M.xz * x * z + M.yz * y * z);
+}
 // n^T M n of a symmetric M (the squared support function), 9 products.
 inline double quadratic_form(const Mat3& M, const Vec3& n) {
   const double x = n.x(), y = n.y(), z = n.z();

@@ -17,13 +17,20 @@ Vec3 ellipsoid_principal_inertia(double mass, const Vec3& axes) {
 namespace {
 
 // sin and cos of a DEM step's rotation angle. The half-angles of a step are
-// small (|x| ~ omega dt / 2 ~ 1e-4-1e-3 rad in a vibrated bed), where the
-// Taylor series to x^9 / x^10 is exact to rounding (the first omitted terms,
-// x^11/11! and x^12/12!, are below 1e-18 relative for |x| <= 0.1) and
-// costs a fraction of libm's sincos, five calls per body and step; larger
-// angles take libm.
+// small (|x| ~ omega dt / 2 ~ 1e-4-1e-3 rad in a vibrated bed), where a
+// short Taylor series is exact to rounding and costs a fraction of libm's
+// sincos (five calls per body and step): to x^5 / x^6 for |x| <= 1e-3 (the
+// first omitted terms below 2e-22 relative), to x^9 / x^10 for |x| <= 0.1
+// (below 1e-18); larger angles take libm.
 inline void sin_cos(double x, double& s, double& c) {
-  if (std::abs(x) > 0.1) {
+  const double ax = std::abs(x);
+  if (ax <= 1e-3) {  // omitted terms x^7/7!, x^8/8! < 2e-25: exact to rounding
+    const double x2 = x * x;
+    s = x + x * x2 * (-1.0 / 6 + x2 * (1.0 / 120));
+    c = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24 + x2 * (-1.0 / 720)));
+    return;
+  }
+  if (ax > 0.1) {
     s = std::sin(x);
     c = std::cos(x);
     return;

@@ -89,6 +89,7 @@ struct StepCounters {
   // the last normal, contact searches run (the other such pairs), their
   // Newton steps, and the searches that hit the iteration
   // limit (the best normal found is used; warned once, summary.json).
+  long long ellipsoid_listed_pairs = 0;  // listed pairs with an ellipsoid, summed over steps
   long long ellipsoid_certificates = 0;  // pairs proved apart by the last normal alone
   long long ellipsoid_searches = 0;
   long long ellipsoid_newton_steps = 0;
@@ -201,6 +202,7 @@ class Simulation {
   // Per contact-view entry, this step's frame (R, M, M^-1): computed once
   // per step before the pair loop, reused by every pair and wall contact.
   std::vector<EllipsoidFrame> ell_frame_;
+  std::vector<Sym3> ell_msym_;  // the frames' M, compact: the certificate reads only it
   Particles sub_;
   std::vector<int> sub_body_;     // body (local index) of each entry
   std::vector<Vec3> sub_offset_;  // body-frame offset of each entry

@@ -30,7 +30,10 @@ Ellipsoid Simulation::entry_ellipsoid(const Particles& cp, int i) const {
 void Simulation::update_ellipsoid_frames() {
   const Particles& p = contact_view();
   const std::size_t n = p.size();
-  if (ell_frame_.size() < n) ell_frame_.resize(n);  // grows at rebuilds only
+  if (ell_frame_.size() < n) {  // grows at rebuilds only
+    ell_frame_.resize(n);
+    ell_msym_.resize(n);
+  }
   for (std::size_t i = 0; i < n; ++i) {
     EllipsoidFrame& f = ell_frame_[i];
     if (is_ellipsoid(p, static_cast<int>(i))) {
@@ -45,6 +48,7 @@ void Simulation::update_ellipsoid_frames() {
       f.r_max = r;
       f.abc = r * r * r;
     }
+    ell_msym_[i] = sym3(f.M);
   }
 }
 
@@ -60,11 +64,22 @@ void Simulation::count_search(const EllipsoidContact& c, std::int64_t gid_a, std
                  static_cast<long long>(gid_a), static_cast<long long>(gid_b), step_);
 }
 
+namespace {
+// w.d > sqrt(qa) + sqrt(qb) without a square root (both sides >= 0 squared,
+// twice): p > 0, t = p^2 - qa - qb > 0 and t^2 > 4 qa qb.
+inline bool separates(double p, double qa, double qb) {
+  if (p <= 0.0) return false;
+  const double t = p * p - qa - qb;
+  return t > 0.0 && t * t > 4.0 * qa * qb;
+}
+}  // namespace
+
 void Simulation::pair_forces_ellipsoids() {
   Particles& p = contact_view();
   const std::size_t nlocal = p.n_local;
   const double dt = cfg_.dt;
   update_ellipsoid_frames();
+  counters_.ellipsoid_listed_pairs += static_cast<long long>(pairs_.size());
   const SpherePairView view(p, pairs_);
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const int a = pairs_.first[k], b = pairs_.second[k];
@@ -82,14 +97,14 @@ void Simulation::pair_forces_ellipsoids() {
       // neighbours, not contacts (5.6 of 6.6 a body in the vibrated bed),
       // and the last normal, still separating, proves it exactly with one
       // support evaluation: s(w) = w.d - h_a(w) - h_b(w) > 0.
-      const EllipsoidFrame &fa = ell_frame_[a], &fb = ell_frame_[b];
       if (warm.squaredNorm() > 0.25 &&
-          warm.dot(d) > std::sqrt(quadratic_form(fa.M, warm)) + std::sqrt(quadratic_form(fb.M, warm))) {
+          separates(warm.dot(d), quadratic_form(ell_msym_[a], warm),
+                    quadratic_form(ell_msym_[b], warm))) {
         ++counters_.ellipsoid_certificates;  // apart: c stays "not touching"
       } else {
         // Otherwise the search, from the last normal; it returns at the
         // first separating direction (exact_gap = false).
-        c = ellipsoid_ellipsoid(fa, fb, &warm, false);
+        c = ellipsoid_ellipsoid(ell_frame_[a], ell_frame_[b], &warm, false);
         count_search(c, p.gid[a], p.gid[b]);
       }
     } else {

@@ -571,9 +571,11 @@ TEST(EllipsoidContact, StepLoopFormIsTheExactSearch) {
   // overlap (1e-12 mm), normal (1e-8 rad), contact point (1e-10 mm) and R*
   // (1e-10 relative). Then 400 touching pairs followed over 30 DEM-like
   // steps (each 1e-4 mm and 2e-4 rad per step, the per-step motion of a
-  // vibrated bed at dt = 25 us), warm-started from the last normal: at most
-  // 3 Newton steps a search after the first, and the result within the
-  // same tolerances of a cold search of the same configuration.
+  // vibrated bed at dt = 25 us), warm-started from the last normal: one
+  // Newton step a search (tracking: the step is accepted when shorter than
+  // 1e-3 rad), within 1e-7 rad (normal) and 1e-12 mm (overlap) of a cold,
+  // fully converged search of the same configuration, the error not
+  // growing over the 30 steps.
   std::mt19937 g(11);
   std::uniform_real_distribution<double> target(-0.4, 0.4);
   int touching = 0, apart = 0;
@@ -603,6 +605,7 @@ TEST(EllipsoidContact, StepLoopFormIsTheExactSearch) {
   EXPECT_GT(touching, 300);
   EXPECT_GT(apart, 300);
   int warm_steps = 0, warm_max = 0, searches = 0;
+  double max_angle = 0, max_dov = 0, last_angle = 0;
   for (int k = 0; k < 400; ++k) {
     Ellipsoid a = rice(Vec3::Zero(), random_quat(g));
     Ellipsoid b = rice(Vec3::Zero(), random_quat(g));
@@ -620,17 +623,23 @@ TEST(EllipsoidContact, StepLoopFormIsTheExactSearch) {
       ASSERT_EQ(c.touching, cold.touching);
       if (!c.touching) break;
       EXPECT_NEAR(c.overlap, cold.overlap, 1e-12);
-      EXPECT_LT(angle(c.normal, cold.normal), 1e-8);
+      EXPECT_LT(angle(c.normal, cold.normal), 1e-7);
+      max_angle = std::max(max_angle, angle(c.normal, cold.normal));
+      max_dov = std::max(max_dov, std::abs(c.overlap - cold.overlap));
+      if (step == 29) last_angle = std::max(last_angle, angle(c.normal, cold.normal));
       warm_steps += c.iterations;
       warm_max = std::max(warm_max, c.iterations);
       ++searches;
     }
   }
-  EXPECT_LE(warm_max, 3);
+  EXPECT_LE(warm_max, 2);
+  EXPECT_LT(static_cast<double>(warm_steps) / searches, 1.05);
   std::printf(
       "[ellipsoid step-loop search] %d touching, %d apart pairs agree with the exact search; "
-      "persistent contacts: %.2f Newton steps per warm search (max %d, %d searches)\n",
-      touching, apart, static_cast<double>(warm_steps) / searches, warm_max, searches);
+      "persistent contacts: %.3f Newton steps per warm search (max %d, %d searches), normal "
+      "within %.2e rad (%.2e at the 30th step), overlap within %.2e mm of the converged search\n",
+      touching, apart, static_cast<double>(warm_steps) / searches, warm_max, searches, max_angle,
+      last_angle, max_dov);
 }
 
 TEST(EllipsoidContact, CurvatureRadii) {
