@@ -39,6 +39,11 @@ int main(int argc, char** argv) {
   auto* check = app.add_subcommand("check", "Validate a scene and print derived quantities");
   check->add_option("scene", opt.scene_file, "Scene YAML file")->required();
   check->add_option("--set", opt.overrides, "Override an input value: key.path=value");
+  check
+      ->add_option("--ranks", opt.ranks,
+                   "Also print the expected wall time on N ranks (at an assumed parallel "
+                   "efficiency)")
+      ->check(CLI::PositiveNumber);
 
 #ifdef SEEDDEM_HAVE_DOE
   add_doe_commands(app);

@@ -84,6 +84,15 @@ int check_command(const RunOptions& opt) {
       std::cout << "  " << std::left << std::setw(20) << k << " " << v << "\n";
     std::cout << "  " << std::left << std::setw(20) << "duration"
               << " " << scene->plan.duration << " s\n";
+    // Bodies x steps x the measured cost of a body-step of each shape
+    // (core/measured_rates.hpp); one line per insertion when there are several.
+    const CostEstimate cost = estimate_cost(scene->plan.body_groups, scene->plan.steps);
+    std::cout << "  " << std::left << std::setw(20) << "expected cost"
+              << " " << cost.summary_line(opt.ranks) << "\n";
+    if (cost.parts.size() > 1)
+      for (std::size_t i = 0; i < cost.parts.size(); ++i)
+        std::cout << "    " << std::left << std::setw(18) << "insertion " + std::to_string(i) << " "
+                  << cost.part_line(i) << "\n";
   }
   return 0;
 }

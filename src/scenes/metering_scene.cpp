@@ -811,6 +811,9 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
     scraper_sites_removed_ = static_cast<long long>(p.n_local - kept);
     p.n_local = kept;
     p.resize(kept);
+    // The cost estimate of `seeddem check` (rank 0's: it holds the fill)
+    // counts the seeds that stay.
+    plan.body_groups.at(0).bodies -= scraper_sites_removed_;
   }
   fix_ = std::make_unique<MeteringSuction>(*this);
   sim->fixes.push_back(fix_.get());

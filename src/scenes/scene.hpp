@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/cost_estimate.hpp"
 #include "engine/simulation.hpp"
 #include "engine/soft_start.hpp"
 #include "engine/stability_monitor.hpp"
@@ -35,6 +36,9 @@ struct RunPlan {
   StabilityLimits guards;      // the `guards` mapping (engine/stability_monitor.hpp)
   SoftStartPlan soft_start;    // the `soft_start` mapping (engine/soft_start.hpp)
   double max_insertion_speed = 0;  // m/s, fastest insertion velocity (for the speed guard)
+  // Per insertion: its bodies and their contact shape (the expected cost of
+  // `seeddem check`, core/cost_estimate.hpp).
+  std::vector<BodyGroup> body_groups;
 };
 
 // One row of the time series written at every thermo sample.

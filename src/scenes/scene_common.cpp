@@ -222,6 +222,7 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
     // Non-spherical seeds: `shape` instead of `radius`.
     int shape_index = -1;
     bool random_orientation = true;
+    BodyGroup group;  // for the cost estimate of `seeddem check`
     if (const auto sh = in.optional_child("shape")) {
       if (in.has("radius")) in.fail("radius", "give either 'radius' or 'shape', not both");
       Shape shape;
@@ -243,6 +244,9 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
           const ClumpTemplate t = fill_ellipsoid(shape.axes, static_cast<int>(k), method);
           shape.spheres = t.spheres;
           shape.bounding_radius = t.bounding_radius;
+          group.shape = measured::RateShape::multisphere;
+          group.spheres = static_cast<int>(t.spheres.size());
+          group.triaxial_fill = method == ClumpMethod::triaxial;
         } catch (const std::invalid_argument& e) {
           const std::string msg = e.what();
           sh->fail(msg.find("distinct semi-axes") != std::string::npos ? "fill" : "spheres", msg);
@@ -251,6 +255,7 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
         shape.kind = ShapeKind::ellipsoid;
         if (sh->has("spheres")) sh->fail("spheres", "applies to type: multisphere only");
         shape.bounding_radius = shape.axes.maxCoeff();
+        group.shape = measured::RateShape::ellipsoid;
       }
       random_orientation = sh->choice("orientation", {"random", "aligned"}, "random") == "random";
       sh->finish();
@@ -353,6 +358,8 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
           particles.add_sphere(tmp.gid[i], tmp.material[i], tmp.radius[i], s.density, tmp.x[i],
                                tmp.v[i]);
       }
+      group.bodies = r.inserted;
+      plan.body_groups.push_back(group);
       spec_shape.push_back(shape_index);
       specs.push_back(s);
     } catch (const InputError&) {
