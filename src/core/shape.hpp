@@ -23,6 +23,22 @@ struct Shape {
   double volume = 0.0;             // of the ellipsoid (mass = density x volume)
 };
 
+// Largest ratio of the largest to the smallest semi-axis the input accepts
+// for `type: ellipsoid`. The common-normal Newton search of the pair contact
+// (contact/ellipsoid_contact.hpp) is verified against brute force up to this
+// ratio by the contact tests (EllipsoidContact.PairsAgreeWithBruteForceUpTo-
+// TheAspectBound in tests/unit/test_ellipsoid_contact.cpp: needles, discs and
+// triaxial bodies at exactly this ratio); beyond it nothing says it converges.
+inline constexpr double kMaxEllipsoidAspect = 10.0;
+
+// Largest / smallest semi-axis.
+inline double aspect_ratio(const Vec3& axes) { return axes.maxCoeff() / axes.minCoeff(); }
+// Within kMaxEllipsoidAspect up to the rounding of decimal input
+// ([0.003, 0.0003, 0.0003] gives 10.000000000000002).
+inline bool within_ellipsoid_aspect(const Vec3& axes) {
+  return aspect_ratio(axes) <= kMaxEllipsoidAspect * (1 + 1e-9);
+}
+
 // Index = Particles::shape value. Sub-sphere global ids are
 // (body gid << kSubShift) | k, so at most 2^kSubShift sub-spheres a body.
 constexpr int kSubShift = 6;

@@ -106,4 +106,9 @@ std::unique_ptr<Scene> build_scene(const InputNode& root, MPI_Comm comm);
 // `insertion`; fills scene.sim and scene.plan.
 void build_common(Scene& scene, const InputNode& root, MPI_Comm comm);
 
+// The shapes the contact code stands behind (docs/input.md, "insertion"),
+// for every scene that reads semi-axes: fails at n's `semi_axes` unless the
+// true ellipsoid's aspect ratio is within kMaxEllipsoidAspect (core/shape.hpp).
+void check_ellipsoid_axes(const InputNode& n, const Vec3& axes);
+
 }  // namespace seeddem

@@ -135,6 +135,17 @@ Wall parse_wall(const InputNode& n, const MaterialTable& mats) {
 
 }  // namespace
 
+void check_ellipsoid_axes(const InputNode& n, const Vec3& axes) {
+  // The pair contact's Newton search is verified up to this ratio
+  // (core/shape.hpp, tests/unit/test_ellipsoid_contact.cpp).
+  if (!within_ellipsoid_aspect(axes))
+    n.fail("semi_axes", "aspect ratio largest / smallest semi-axis " + fmt(aspect_ratio(axes)) +
+                            " is above " + fmt(kMaxEllipsoidAspect) +
+                            ", the bound up to which the ellipsoid contact search is verified; "
+                            "use semi-axes within a ratio of " +
+                            fmt(kMaxEllipsoidAspect) + ", or a multi-sphere clump");
+}
+
 void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
   RunPlan& plan = scene.plan;
 
@@ -254,6 +265,8 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
       } else {
         shape.kind = ShapeKind::ellipsoid;
         if (sh->has("spheres")) sh->fail("spheres", "applies to type: multisphere only");
+        if (sh->has("fill")) sh->fail("fill", "applies to type: multisphere only");
+        check_ellipsoid_axes(*sh, shape.axes);
         shape.bounding_radius = shape.axes.maxCoeff();
         group.shape = measured::RateShape::ellipsoid;
       }

@@ -231,6 +231,23 @@ f=$(mutate random_with_spacing 's/method: lattice/method: random/')
 e2e_bg expect_bad random_with_spacing "$f" insertion.0.spacing "$(line_of "$f" "spacing: 0.004")" \
   "lattice only"
 
+# --- shapes: the ellipsoid's aspect bound -----------------------------------
+# shape_scene NAME SHAPE: the tiny scene with `shape: SHAPE` for its radius
+# (and a lattice pitch for bodies up to 3.3 mm long).
+shape_scene() {
+  mutate "$1" "s/^    radius: 0.0018/    shape: $2/; s/spacing: 0.004/spacing: 0.007/"
+}
+f=$(shape_scene ellipsoid_aspect '{type: ellipsoid, semi_axes: [0.0033, 0.0003, 0.0003]}')
+e2e_bg expect_bad ellipsoid_aspect "$f" insertion.0.shape.semi_axes "$(line_of "$f" "shape:")" \
+  "aspect ratio largest / smallest semi-axis 11 is above 10"
+f=$(shape_scene ellipsoid_aspect_bound '{type: ellipsoid, semi_axes: [0.003, 0.0003, 0.0003]}')
+if "$SEEDDEM" check "$f" >"$WORK/aspect_bound.out" 2>&1; then
+  e2e_pass "ellipsoid_aspect_bound: an aspect ratio of exactly 10 is accepted"
+else
+  e2e_fail "ellipsoid_aspect_bound: an aspect ratio of exactly 10 is accepted" \
+    "$(cat "$WORK/aspect_bound.out")"
+fi
+
 # --- an output folder that cannot be written: exit 2, nothing left behind ---
 : >"$WORK/a_file"
 "$SEEDDEM" run "$TINY" --out "$WORK/a_file/out" >"$WORK/unwritable.out" 2>"$WORK/unwritable.err"

@@ -59,6 +59,9 @@ e2e_bg bad small_domain simulation.domain "must contain the tray" \
   --set 'simulation.domain={min: [-0.05, -0.03, -0.01], max: [0.05, 0.03, 0.05]}'
 e2e_bg bad unknown_tray_key tray.sensors.sampel_rate "unknown key" \
   --set tray.sensors.sampel_rate=2000
+# Shapes are checked at the tray's own keys (not the insertion it generates).
+e2e_bg bad ellipsoid_aspect tray.seed.semi_axes "aspect ratio .* 11 is above 10" \
+  --set tray.seed.shape=ellipsoid --set 'tray.seed.semi_axes=[0.0033, 0.0003, 0.0003]'
 e2e_collect
 
 # --- a tiny tray on 2 and on 1 ranks ----------------------------------------

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "contact/ellipsoid_contact.hpp"
+#include "core/shape.hpp"
 
 namespace seeddem {
 namespace {
@@ -281,6 +282,62 @@ TEST(EllipsoidContact, RandomRicePairsAgreeWithBruteForce) {
       "%.3g mm, max normal angle = %.3g rad, max |gap - sampled distance| = %.3g mm, max |pa - pb "
       "- s n| = %.3g mm; Newton steps mean %.2f max %d (cold)\n",
       n_over, n_sep, n_fast, max_ds, max_dn, max_dgap, max_pt, double(iters) / n_iter, max_iters);
+  EXPECT_GT(n_over, 50);
+  EXPECT_GT(n_sep, 50);
+}
+
+TEST(EllipsoidContact, PairsAgreeWithBruteForceUpToTheAspectBound) {
+  // The input refuses `type: ellipsoid` with largest / smallest semi-axis
+  // above kMaxEllipsoidAspect (core/shape.hpp); this test is what that bound
+  // rests on. Shapes at exactly the bound (smallest semi-axis 1 mm): a prolate
+  // needle, an oblate disc, a triaxial body, and rice; 300 random pairs of
+  // them, placed as in RandomRicePairsAgreeWithBruteForce (separation along u
+  // in [-0.3, 0.5] mm, i.e. overlaps up to 30 % of the smallest semi-axis).
+  // Brute force: max of s(n) over 40000 Fibonacci directions refined by
+  // compass search. Tolerances: overlap 1e-6 x the largest semi-axis, normal
+  // 1e-3 rad, and the solve must converge from its own starts (no restart
+  // from the principal axes: fewer than 60 Newton steps).
+  const double k = kMaxEllipsoidAspect;
+  const std::vector<Vec3> bodies = {Vec3(k, 1, 1), Vec3(k, k, 1), Vec3(k, 0.5 * (k + 1), 1), kRice};
+  std::mt19937 g(11);
+  std::uniform_real_distribution<double> target(-0.3, 0.5);
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(bodies.size()) - 1);
+  double max_ds = 0, max_dn = 0;
+  int n_over = 0, n_sep = 0, max_iters = 0, iters = 0;
+  for (int p = 0; p < 300; ++p) {
+    const int ia = p % 3, ib = pick(g);  // every pair has an aspect-bound body
+    Ellipsoid a{Vec3(0.1, 0.2, -0.3), random_quat(g), bodies[ia]};
+    Ellipsoid b{Vec3::Zero(), random_quat(g), bodies[ib]};
+    const Vec3 u = random_unit(g);
+    const Mat3 Ma = shape(a), Mb = shape(b);
+    const double tau = target(g);
+    double t = h(Ma, u) + h(Mb, u) + tau;
+    for (int it = 0; it < 4; ++it) {
+      b.center = a.center - t * u;
+      t += tau + ellipsoid_ellipsoid(a, b).overlap;
+    }
+    b.center = a.center - t * u;
+    const Vec3 d = a.center - b.center;
+    if (d.norm() > a.axes.maxCoeff() + b.axes.maxCoeff()) continue;  // fast path
+    auto s = [&](const Vec3& n) { return n.dot(d) - h(Ma, n) - h(Mb, n); };
+    Vec3 nb;
+    const double sb = brute_max_sphere(s, 40000, nb);
+    const EllipsoidContact c = ellipsoid_ellipsoid(a, b);
+    const double scale = std::max(a.axes.maxCoeff(), b.axes.maxCoeff());
+    EXPECT_EQ(c.touching, sb < 0) << "pair " << p;
+    EXPECT_NEAR(-c.overlap, sb, 1e-6 * scale) << "pair " << p << " (" << ia << ", " << ib << ")";
+    EXPECT_LT(angle(c.normal, nb), 1e-3) << "pair " << p << " (" << ia << ", " << ib << ")";
+    EXPECT_LT(c.iterations, 60) << "pair " << p;
+    max_ds = std::max(max_ds, std::abs(-c.overlap - sb));
+    max_dn = std::max(max_dn, angle(c.normal, nb));
+    max_iters = std::max(max_iters, c.iterations);
+    iters += c.iterations;
+    (c.touching ? n_over : n_sep)++;
+  }
+  std::printf(
+      "[ellipsoid pairs at aspect %.0f] %d overlapping, %d separated; max |s - brute| = %.3g mm, "
+      "max normal angle = %.3g rad; Newton steps mean %.2f max %d (cold)\n",
+      k, n_over, n_sep, max_ds, max_dn, double(iters) / (n_over + n_sep), max_iters);
   EXPECT_GT(n_over, 50);
   EXPECT_GT(n_sep, 50);
 }
