@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -158,6 +159,61 @@ ClumpTemplate fill_triaxial(const Vec3& axes, int k) {
 }
 
 }  // namespace
+
+std::string clump_fit_problem(const ClumpTemplate& t) {
+  const auto& sp = t.spheres;
+  const std::size_t n = sp.size();
+  const double tol = 1e-6 * t.bounding_radius;
+  char buf[256];
+  std::size_t most_at_one_place = 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::size_t same = 1;
+    for (std::size_t j = i + 1; j < n; ++j)
+      same += (sp[i].offset - sp[j].offset).norm() <= tol &&
+              std::abs(sp[i].radius - sp[j].radius) <= tol;
+    most_at_one_place = std::max(most_at_one_place, same);
+  }
+  if (most_at_one_place > 1) {
+    std::snprintf(buf, sizeof buf,
+                  "%zu of the %zu sub-spheres coincide (the %s fill of nearly equal semi-axes): a "
+                  "contact with them would count %zu times",
+                  most_at_one_place, n, to_string(t.method), most_at_one_place);
+    return buf;
+  }
+  // Pieces of the union: sub-spheres joined when they overlap or touch
+  // (union-find; the tip sphere of a 10:1:1 chain of 51 touches its
+  // neighbour exactly, analytically).
+  std::vector<std::size_t> root(n);
+  for (std::size_t i = 0; i < n; ++i) root[i] = i;
+  auto find = [&](std::size_t i) {
+    while (root[i] != i) i = root[i] = root[root[i]];
+    return i;
+  };
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j)
+      if ((sp[i].offset - sp[j].offset).norm() <= sp[i].radius + sp[j].radius + tol)
+        root[find(i)] = find(j);
+  std::size_t pieces = 0;
+  for (std::size_t i = 0; i < n; ++i) pieces += find(i) == i;
+  if (pieces > 1) {
+    std::snprintf(buf, sizeof buf,
+                  "the %zu sub-spheres fall apart into %zu pieces that do not touch: other bodies "
+                  "would pass between them",
+                  n, pieces);
+    return buf;
+  }
+  const double volume = 4.0 / 3.0 * std::acos(-1.0) * t.axes.prod();
+  const double fill = t.volume_union / volume;
+  if (fill < kMinClumpVolumeFill) {
+    std::snprintf(buf, sizeof buf,
+                  "%s%zu sub-sphere%s fill%s only %.1f %% of the ellipsoid's volume (at least "
+                  "%.0f %% needed)",
+                  n == 1 ? "" : "the ", n, n == 1 ? "" : "s", n == 1 ? "s" : "", 100.0 * fill,
+                  100.0 * kMinClumpVolumeFill);
+    return buf;
+  }
+  return "";
+}
 
 const char* to_string(ClumpMethod method) {
   return method == ClumpMethod::triaxial ? "triaxial" : "chain";

@@ -52,6 +52,7 @@
 // ellipsoid, m = rho ellipsoid_volume(axes) and I = ellipsoid_principal_inertia
 // (m, axes) (core/rigid_body.hpp), never from the overlapping spheres. The
 // template reports the union's volume and inertia so the difference is known.
+#include <string>
 #include <vector>
 
 #include "core/vec.hpp"
@@ -88,5 +89,22 @@ ClumpTemplate fill_ellipsoid(const Vec3& axes, int k, ClumpMethod method = Clump
 
 // "chain" / "triaxial" (for messages and input files).
 const char* to_string(ClumpMethod method);
+
+// Smallest share of the ellipsoid's volume the sub-sphere union must fill
+// (volume_union / (4/3 pi a b c)). A floor against fits that are not the
+// seed at all, not a mark of quality: rice fills 50.7 % at k = 1, 64 % at
+// k = 3 (already 26 % too dense a packing, scaling/shapes/README.md) and
+// 91 % at k = 5; a 10:1:1 needle fills 10 % as one sphere (and needs a
+// chain of 51 to fit at all).
+inline constexpr double kMinClumpVolumeFill = 0.5;
+
+// Why the clump cannot stand for its ellipsoid in contacts, or "" if it can:
+//  * two sub-spheres coincide (within 1e-6 x the bounding radius): every
+//    contact of theirs would count twice (a chain of k > 1 for equal
+//    semi-axes: k times);
+//  * the union falls apart into pieces that do not touch: other bodies
+//    would pass between the sub-spheres (a short chain of a long body);
+//  * the union fills less than kMinClumpVolumeFill of the ellipsoid.
+std::string clump_fit_problem(const ClumpTemplate& t);
 
 }  // namespace seeddem

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/clump_fill.hpp"
 #include "core/cost_estimate.hpp"
 #include "engine/simulation.hpp"
 #include "engine/soft_start.hpp"
@@ -110,5 +111,12 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm);
 // for every scene that reads semi-axes: fails at n's `semi_axes` unless the
 // true ellipsoid's aspect ratio is within kMaxEllipsoidAspect (core/shape.hpp).
 void check_ellipsoid_axes(const InputNode& n, const Vec3& axes);
+// The clump of `spheres` sub-spheres fitted to `axes` by `method`; fails at
+// n's `spheres`, `fill` (only with fill_key: the input offers the choice) or
+// `semi_axes` when the fill cannot honour the count or the clump cannot stand
+// for the ellipsoid (clump_fit_problem, core/clump_fill.hpp), saying what
+// would work.
+ClumpTemplate fit_clump(const InputNode& n, const Vec3& axes, long long spheres, ClumpMethod method,
+                        bool fill_key);
 
 }  // namespace seeddem

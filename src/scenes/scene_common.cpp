@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -133,6 +134,21 @@ Wall parse_wall(const InputNode& n, const MaterialTable& mats) {
   return w;
 }
 
+// The fewest sub-spheres of `method` whose clump fits `axes`
+// (clump_fit_problem), 0 if none up to the fill's largest k does.
+int fewest_fitting_spheres(const Vec3& axes, ClumpMethod method) {
+  const bool chain = method == ClumpMethod::chain;
+  const int last = chain ? kMaxClumpSpheres : kMaxClumpSpheres - 1;
+  for (int k = chain ? 1 : 6; k <= last; k += chain ? 2 : 4) {
+    try {
+      if (clump_fit_problem(fill_ellipsoid(axes, k, method)).empty()) return k;
+    } catch (const std::invalid_argument&) {
+      return 0;  // the fill cannot take these semi-axes at all
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 void check_ellipsoid_axes(const InputNode& n, const Vec3& axes) {
@@ -144,6 +160,46 @@ void check_ellipsoid_axes(const InputNode& n, const Vec3& axes) {
                             ", the bound up to which the ellipsoid contact search is verified; "
                             "use semi-axes within a ratio of " +
                             fmt(kMaxEllipsoidAspect) + ", or a multi-sphere clump");
+}
+
+ClumpTemplate fit_clump(const InputNode& n, const Vec3& axes, long long spheres, ClumpMethod method,
+                        bool fill_key) {
+  ClumpTemplate t;
+  try {
+    // (clamped to int: a huge count is refused, never wrapped to a valid one)
+    const long long k = std::clamp<long long>(spheres, std::numeric_limits<int>::min(),
+                                              std::numeric_limits<int>::max());
+    t = fill_ellipsoid(axes, static_cast<int>(k), method);
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    n.fail(fill_key && msg.find("distinct semi-axes") != std::string::npos ? "fill" : "spheres",
+           msg);
+  }
+  // Sub-spheres that coincide, fall apart or leave the seed half empty: name
+  // the key to change, `spheres` if another count of the same fill fits,
+  // `fill` if only the other fill does, `semi_axes` if no clump does.
+  const std::string why = clump_fit_problem(t);
+  if (why.empty()) return t;
+  const int same = fewest_fitting_spheres(axes, method);
+  if (same > 0)
+    n.fail("spheres", why + "; the fewest sub-spheres of the " + to_string(method) +
+                          " fill that fit these semi-axes: spheres: " + std::to_string(same));
+  const ClumpMethod other =
+      method == ClumpMethod::chain ? ClumpMethod::triaxial : ClumpMethod::chain;
+  const int alt = fill_key ? fewest_fitting_spheres(axes, other) : 0;
+  if (alt > 0)
+    n.fail("fill", why + "; no " + std::string(to_string(method)) +
+                       " clump fits these semi-axes, fill: " + to_string(other) +
+                       " with spheres: " + std::to_string(alt) + " does");
+  n.fail("semi_axes", why + "; no " +
+                          (fill_key ? std::string() : std::string(to_string(method)) + " ") +
+                          "clump of up to " + std::to_string(kMaxClumpSpheres) + " sub-spheres" +
+                          (fill_key ? " (chain or triaxial)" : "") +
+                          " fits these semi-axes (aspect ratio " + fmt(aspect_ratio(axes)) + ")" +
+                          (within_ellipsoid_aspect(axes)
+                               ? ": use the true ellipsoid"
+                               : ": use the true ellipsoid with an aspect ratio of at most " +
+                                     fmt(kMaxEllipsoidAspect)));
 }
 
 void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
@@ -251,17 +307,12 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
         const ClumpMethod method = sh->choice("fill", {"chain", "triaxial"}, "chain") == "triaxial"
                                        ? ClumpMethod::triaxial
                                        : ClumpMethod::chain;
-        try {
-          const ClumpTemplate t = fill_ellipsoid(shape.axes, static_cast<int>(k), method);
-          shape.spheres = t.spheres;
-          shape.bounding_radius = t.bounding_radius;
-          group.shape = measured::RateShape::multisphere;
-          group.spheres = static_cast<int>(t.spheres.size());
-          group.triaxial_fill = method == ClumpMethod::triaxial;
-        } catch (const std::invalid_argument& e) {
-          const std::string msg = e.what();
-          sh->fail(msg.find("distinct semi-axes") != std::string::npos ? "fill" : "spheres", msg);
-        }
+        const ClumpTemplate t = fit_clump(*sh, shape.axes, k, method, true);
+        shape.spheres = t.spheres;
+        shape.bounding_radius = t.bounding_radius;
+        group.shape = measured::RateShape::multisphere;
+        group.spheres = static_cast<int>(t.spheres.size());
+        group.triaxial_fill = method == ClumpMethod::triaxial;
       } else {
         shape.kind = ShapeKind::ellipsoid;
         if (sh->has("spheres")) sh->fail("spheres", "applies to type: multisphere only");

@@ -211,8 +211,10 @@ TrayInput parse_tray(const InputNode& t) {
   else if (seed.has("spheres"))
     seed.fail("spheres", "applies to shape: multisphere only");
   // The checks of build_common's shapes, here so that they name the tray's
-  // keys, not those of the insertion generated from them.
+  // keys, not those of the insertion generated from them (a chain fill).
   if (in.seed_shape == "ellipsoid") check_ellipsoid_axes(seed, in.semi_axes);
+  if (in.seed_shape == "multisphere")
+    (void)fit_clump(seed, in.semi_axes, in.spheres, ClumpMethod::chain, false);
   in.site_radius = in.seed_shape == "sphere" ? in.seed_radius : in.semi_axes.maxCoeff();
   seed.finish();
   in.kappa0 = t.positive("kappa0");

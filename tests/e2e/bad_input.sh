@@ -231,7 +231,7 @@ f=$(mutate random_with_spacing 's/method: lattice/method: random/')
 e2e_bg expect_bad random_with_spacing "$f" insertion.0.spacing "$(line_of "$f" "spacing: 0.004")" \
   "lattice only"
 
-# --- shapes: the ellipsoid's aspect bound -----------------------------------
+# --- shapes: the ellipsoid's aspect bound, clumps that cannot be fitted ----
 # shape_scene NAME SHAPE: the tiny scene with `shape: SHAPE` for its radius
 # (and a lattice pitch for bodies up to 3.3 mm long).
 shape_scene() {
@@ -247,6 +247,34 @@ else
   e2e_fail "ellipsoid_aspect_bound: an aspect ratio of exactly 10 is accepted" \
     "$(cat "$WORK/aspect_bound.out")"
 fi
+# A 10:1:1 needle as 1 sphere (10 % of its volume), or 2 (the chain takes odd counts).
+f=$(shape_scene clump_needle_1 '{type: multisphere, semi_axes: [0.003, 0.0003, 0.0003], spheres: 1}')
+e2e_bg expect_bad clump_needle_1 "$f" insertion.0.shape.spheres "$(line_of "$f" "shape:")" \
+  "fills only 9.9 % of the ellipsoid's volume" "spheres: 51"
+f=$(shape_scene clump_needle_2 '{type: multisphere, semi_axes: [0.003, 0.0003, 0.0003], spheres: 2}')
+e2e_bg expect_bad clump_needle_2 "$f" insertion.0.shape.spheres "$(line_of "$f" "shape:")" \
+  "odd number of spheres"
+# 3:1:1 with 3 spheres: the tip spheres do not reach the middle one.
+f=$(shape_scene clump_apart '{type: multisphere, semi_axes: [0.003, 0.001, 0.001], spheres: 3}')
+e2e_bg expect_bad clump_apart "$f" insertion.0.shape.spheres "$(line_of "$f" "shape:")" \
+  "fall apart into 3 pieces" "spheres: 7"
+# Equal semi-axes: a chain of 5 is 5 spheres in one place.
+f=$(shape_scene clump_sphere '{type: multisphere, semi_axes: [0.0015, 0.0015, 0.0015], spheres: 5}')
+e2e_bg expect_bad clump_sphere "$f" insertion.0.shape.spheres "$(line_of "$f" "shape:")" \
+  "5 of the 5 sub-spheres coincide" "spheres: 1"
+# Triaxial fill: a spheroid (the rows coincide), a flat body (the rows never touch).
+f=$(shape_scene clump_triaxial_spheroid \
+  '{type: multisphere, semi_axes: [0.00285, 0.0014, 0.0014], spheres: 18, fill: triaxial}')
+e2e_bg expect_bad clump_triaxial_spheroid "$f" insertion.0.shape.fill "$(line_of "$f" "shape:")" \
+  "three distinct semi-axes" "use the chain"
+f=$(shape_scene clump_triaxial_flat \
+  '{type: multisphere, semi_axes: [0.003, 0.002, 0.0005], spheres: 18, fill: triaxial}')
+e2e_bg expect_bad clump_triaxial_flat "$f" insertion.0.shape.fill "$(line_of "$f" "shape:")" \
+  "fall apart" "fill: chain with spheres: 7"
+# 100:1:1: no clump of either fill, and too long for the true ellipsoid.
+f=$(shape_scene clump_no_fit '{type: multisphere, semi_axes: [0.003, 0.00003, 0.00003], spheres: 5}')
+e2e_bg expect_bad clump_no_fit "$f" insertion.0.shape.semi_axes "$(line_of "$f" "shape:")" \
+  "no clump of up to 51 sub-spheres" "aspect ratio 100" "at most 10"
 
 # --- an output folder that cannot be written: exit 2, nothing left behind ---
 : >"$WORK/a_file"

@@ -62,6 +62,11 @@ e2e_bg bad unknown_tray_key tray.sensors.sampel_rate "unknown key" \
 # Shapes are checked at the tray's own keys (not the insertion it generates).
 e2e_bg bad ellipsoid_aspect tray.seed.semi_axes "aspect ratio .* 11 is above 10" \
   --set tray.seed.shape=ellipsoid --set 'tray.seed.semi_axes=[0.0033, 0.0003, 0.0003]'
+e2e_bg bad clump_apart tray.seed.spheres "fall apart into 3 pieces.*spheres: 7" \
+  --set tray.seed.shape=multisphere --set tray.seed.spheres=3 \
+  --set 'tray.seed.semi_axes=[0.003, 0.001, 0.001]'
+e2e_bg bad clump_even tray.seed.spheres "odd number" \
+  --set tray.seed.shape=multisphere --set tray.seed.spheres=4
 e2e_collect
 
 # --- a tiny tray on 2 and on 1 ranks ----------------------------------------

@@ -431,5 +431,38 @@ TEST(ClumpFillTriaxial, RejectsWhatItCannotHonour) {
   EXPECT_STREQ(to_string(ClumpMethod::chain), "chain");
 }
 
+TEST(ClumpFitProblem, RefusesCoincidentDisconnectedAndUnfilledClumps) {
+  // Every clump the rice table above lists fits, down to k = 1 (50.7 % of the
+  // volume, just above kMinClumpVolumeFill); the three ways a fill can fail
+  // the ellipsoid are named.
+  for (int k : {1, 3, 5, 9, 15, 21, 31, 51})
+    EXPECT_EQ(clump_fit_problem(fill_ellipsoid(kRice, k)), "") << "chain k = " << k;
+  for (int k : {6, 10, 18, 50})
+    EXPECT_EQ(clump_fit_problem(fill_ellipsoid(kRice, k, ClumpMethod::triaxial)), "")
+        << "triaxial k = " << k;
+  // Equal semi-axes: a chain of 5 is 5 spheres in one place.
+  EXPECT_EQ(clump_fit_problem(fill_ellipsoid(Vec3(1.5, 1.5, 1.5), 1)), "");
+  const std::string same = clump_fit_problem(fill_ellipsoid(Vec3(1.5, 1.5, 1.5), 5));
+  EXPECT_NE(same.find("5 of the 5 sub-spheres coincide"), std::string::npos) << same;
+  EXPECT_NE(same.find("count 5 times"), std::string::npos) << same;
+  // 3:1:1 with 3 spheres: tips r = 1/3 at +-8/3 from the centre sphere r = 1.
+  const std::string apart = clump_fit_problem(fill_ellipsoid(Vec3(3, 1, 1), 3));
+  EXPECT_NE(apart.find("fall apart into 3 pieces"), std::string::npos) << apart;
+  // A 10:1:1 needle as one sphere (radius 1): 10 % of the volume (9.9 % by
+  // the Monte-Carlo count); as a chain of 51 it fits, its tip spheres just
+  // touching their neighbours (analytically).
+  const std::string empty = clump_fit_problem(fill_ellipsoid(Vec3(10, 1, 1), 1));
+  EXPECT_NE(empty.find("1 sub-sphere fills only 9.9 % of the ellipsoid's volume"),
+            std::string::npos)
+      << empty;
+  EXPECT_EQ(clump_fit_problem(fill_ellipsoid(Vec3(10, 1, 1), 51)), "");
+  EXPECT_NE(clump_fit_problem(fill_ellipsoid(Vec3(10, 1, 1), 49)).find("fall apart"),
+            std::string::npos);
+  // A flat triaxial body: the two rows of the double row never touch.
+  const std::string rows =
+      clump_fit_problem(fill_ellipsoid(Vec3(3, 2, 0.5), 18, ClumpMethod::triaxial));
+  EXPECT_NE(rows.find("fall apart"), std::string::npos) << rows;
+}
+
 }  // namespace
 }  // namespace seeddem
