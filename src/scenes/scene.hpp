@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "core/clump_fill.hpp"
+#include "core/cost_estimate.hpp"
 #include "engine/simulation.hpp"
 #include "engine/soft_start.hpp"
 #include "engine/stability_monitor.hpp"
@@ -35,6 +37,9 @@ struct RunPlan {
   StabilityLimits guards;      // the `guards` mapping (engine/stability_monitor.hpp)
   SoftStartPlan soft_start;    // the `soft_start` mapping (engine/soft_start.hpp)
   double max_insertion_speed = 0;  // m/s, fastest insertion velocity (for the speed guard)
+  // Per insertion: its bodies and their contact shape (the expected cost of
+  // `seeddem check`, core/cost_estimate.hpp).
+  std::vector<BodyGroup> body_groups;
 };
 
 // One row of the time series written at every thermo sample.
@@ -101,5 +106,17 @@ std::unique_ptr<Scene> build_scene(const InputNode& root, MPI_Comm comm);
 // Reads `simulation`, `materials`, `interactions`, `contact`, `walls`,
 // `insertion`; fills scene.sim and scene.plan.
 void build_common(Scene& scene, const InputNode& root, MPI_Comm comm);
+
+// The shapes the contact code stands behind (docs/input.md, "insertion"),
+// for every scene that reads semi-axes: fails at n's `semi_axes` unless the
+// true ellipsoid's aspect ratio is within kMaxEllipsoidAspect (core/shape.hpp).
+void check_ellipsoid_axes(const InputNode& n, const Vec3& axes);
+// The clump of `spheres` sub-spheres fitted to `axes` by `method`; fails at
+// n's `spheres`, `fill` (only with fill_key: the input offers the choice) or
+// `semi_axes` when the fill cannot honour the count or the clump cannot stand
+// for the ellipsoid (clump_fit_problem, core/clump_fill.hpp), saying what
+// would work.
+ClumpTemplate fit_clump(const InputNode& n, const Vec3& axes, long long spheres, ClumpMethod method,
+                        bool fill_key);
 
 }  // namespace seeddem
