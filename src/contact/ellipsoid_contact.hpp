@@ -27,12 +27,12 @@ struct Ellipsoid {
 // needs M and M^-1 only, never the quaternion). ellipsoid_frame() builds it.
 struct EllipsoidFrame {
   Vec3 center = Vec3::Zero();
-  Mat3 R = Mat3::Identity();     // body -> world rotation
-  Mat3 M = Mat3::Identity();     // R diag(axes^2) R^T: support function sqrt(n^T M n)
-  Mat3 M_inv = Mat3::Identity(); // R diag(axes^-2) R^T: curvature tensor at the surface
+  Mat3 R = Mat3::Identity();      // body -> world rotation
+  Mat3 M = Mat3::Identity();      // R diag(axes^2) R^T: support function sqrt(n^T M n)
+  Mat3 M_inv = Mat3::Identity();  // R diag(axes^-2) R^T: curvature tensor at the surface
   Vec3 axes = Vec3::Ones();
-  double r_max = 1;              // largest semi-axis (bounding radius)
-  double abc = 1;                // axes product (Gaussian curvature radius a b c / n^T M n)
+  double r_max = 1;  // largest semi-axis (bounding radius)
+  double abc = 1;    // axes product (Gaussian curvature radius a b c / n^T M n)
 };
 EllipsoidFrame ellipsoid_frame(const Ellipsoid& e);
 // The six entries of a symmetric M (xx, yy, zz, xy, xz, yz): the step loop's

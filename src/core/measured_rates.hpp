@@ -32,6 +32,7 @@ struct BodyStepRate {
 // scripts: scaling/shapes/run_shape_study.py; table committed 2026-12-13
 // (commit c46a40a), column "us / particle-step" of the "Vibrated bed" table.
 inline constexpr const char* kShapeStudyBed = "scaling/shapes/README.md";
+inline constexpr const char* kShapeBenchBed = "scaling/shapes/README.md";  // its "Ellipsoid cost"
 inline constexpr std::array kBodyStepRates = {
     BodyStepRate{RateShape::sphere, 0, 0.21, kShapeStudyBed},        // bed, 2026-12-13
     BodyStepRate{RateShape::multisphere, 3, 0.759, kShapeStudyBed},  // bed ms3, 2026-12-13
@@ -39,7 +40,13 @@ inline constexpr std::array kBodyStepRates = {
     BodyStepRate{RateShape::multisphere, 9, 1.21, kShapeStudyBed},   // bed ms9, 2026-12-13
     BodyStepRate{RateShape::multisphere, 15, 1.81, kShapeStudyBed},  // bed ms15, 2026-12-13
     BodyStepRate{RateShape::multisphere, 21, 3.16, kShapeStudyBed},  // bed ms21, 2026-12-13
-    BodyStepRate{RateShape::ellipsoid, 0, 4.09, kShapeStudyBed},     // bed ellipsoid, 2026-12-13
+    // The true ellipsoid after issue 19's fast contact path: the 5000-seed
+    // bed (inputs/shape_bench_bed.yaml, scaling/shapes/run_shape_bench.py,
+    // first vibration cycle, 1 rank, median of 3, 2026-12-19; was 4.81 on
+    // the same bed before, 4.09 in the 600-seed study bed). The clump rows
+    // are still the 600-seed bed's: on the 5000-seed bed k = 9 measured
+    // 2.57 (2.1 x its row), so clump estimates of deep beds are low.
+    BodyStepRate{RateShape::ellipsoid, 0, 2.07, kShapeBenchBed},
 };
 
 // Parallel efficiency assumed for `seeddem check --ranks N` (wall time =

@@ -262,7 +262,8 @@ void Simulation::rebuild() {
     const HistoryStore& store = pair_history_;
     if (!store.records().empty())
       for (std::size_t k = 0; k < pairs_.size(); ++k)
-        if (const HistoryRecord* r = store.find_record(cp.gid[pairs_.first[k]], cp.gid[pairs_.second[k]]))
+        if (const HistoryRecord* r =
+                store.find_record(cp.gid[pairs_.first[k]], cp.gid[pairs_.second[k]]))
           pair_warm_[k] = r->normal;
   }
   build_wall_candidates();

@@ -97,9 +97,8 @@ void Simulation::pair_forces_ellipsoids() {
       // neighbours, not contacts (5.6 of 6.6 a body in the vibrated bed),
       // and the last normal, still separating, proves it exactly with one
       // support evaluation: s(w) = w.d - h_a(w) - h_b(w) > 0.
-      if (warm.squaredNorm() > 0.25 &&
-          separates(warm.dot(d), quadratic_form(ell_msym_[a], warm),
-                    quadratic_form(ell_msym_[b], warm))) {
+      if (warm.squaredNorm() > 0.25 && separates(warm.dot(d), quadratic_form(ell_msym_[a], warm),
+                                                 quadratic_form(ell_msym_[b], warm))) {
         ++counters_.ellipsoid_certificates;  // apart: c stays "not touching"
       } else {
         // Otherwise the search, from the last normal; it returns at the

@@ -675,7 +675,8 @@ TEST(EllipsoidContact, StepLoopFormIsTheExactSearch) {
       a.center += 1e-4 * va;
       a.q = Quat(Eigen::AngleAxisd(2e-4, wa)) * a.q;
       b.q = Quat(Eigen::AngleAxisd(2e-4, wb)) * b.q;
-      const EllipsoidContact c = ellipsoid_ellipsoid(ellipsoid_frame(a), ellipsoid_frame(b), &w, false);
+      const EllipsoidContact c =
+          ellipsoid_ellipsoid(ellipsoid_frame(a), ellipsoid_frame(b), &w, false);
       const EllipsoidContact cold = ellipsoid_ellipsoid(a, b);
       ASSERT_EQ(c.touching, cold.touching);
       if (!c.touching) break;
