@@ -74,11 +74,18 @@ if(SEEDDEM_CLANGXX AND SEEDDEM_CLANG AND SEEDDEM_FUZZ_SECONDS GREATER 0)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/build_fuzzers.sh ${CMAKE_SOURCE_DIR}
                    ${_fuzz_bin} ${SEEDDEM_CLANGXX} ${SEEDDEM_CLANG} "${CMAKE_CXX_COMPILER_LAUNCHER}")
   set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP fuzzers TIMEOUT 1800 COST 100000)
-  foreach(h scene stl)
+  # The scene harness gets the full time (the parser and validator are the
+  # big surface); the two small readers half of it each.
+  math(EXPR _half "(${SEEDDEM_FUZZ_SECONDS} + 1) / 2")
+  foreach(h scene stl doe_table)
+    set(_s ${SEEDDEM_FUZZ_SECONDS})
+    if(NOT h STREQUAL "scene")
+      set(_s ${_half})
+    endif()
     add_test(NAME fuzz_short_${h}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/short_fuzz.sh ${h} ${_fuzz_bin}
-                     ${CMAKE_SOURCE_DIR} ${SEEDDEM_FUZZ_SECONDS})
-    math(EXPR _t "${SEEDDEM_FUZZ_SECONDS} * 3 + 120")
+                     ${CMAKE_SOURCE_DIR} ${_s})
+    math(EXPR _t "${_s} * 3 + 120")
     set_tests_properties(fuzz_short_${h} PROPERTIES FIXTURES_REQUIRED fuzzers TIMEOUT ${_t})
   endforeach()
 else()

@@ -515,6 +515,11 @@ ResponseSurfaceFit fit_response_surface(const Eigen::MatrixXd& coded, const Eige
     if (!std::isfinite(y(i)))
       throw DoeInputError("response '" + response + "': row " + std::to_string(i + 1) +
                           " is not a finite number");
+    // Squares of |y| > 1e150 overflow the sums of squares to inf, and the F
+    // distribution then failed on NaN (an internal error, issue 23).
+    if (std::abs(y(i)) > 1e150)
+      throw DoeInputError("response '" + response + "': row " + std::to_string(i + 1) +
+                          " is beyond 1e150 in magnitude (its square overflows the ANOVA)");
     for (Eigen::Index j = 0; j < coded.cols(); ++j)
       if (!std::isfinite(coded(i, j)))
         throw DoeInputError("row " + std::to_string(i + 1) + ", factor '" + factors[j].name +

@@ -55,11 +55,16 @@ void write_atomically(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
   {
     std::ofstream o(tmp);
+    if (!o) throw std::runtime_error("cannot create " + tmp.string());
     o << text;
     o.flush();
     if (!o) throw std::runtime_error("cannot write " + tmp.string());
   }
-  fs::rename(tmp, path);
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec)
+    throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " +
+                             ec.message());
 }
 
 std::string human_time(double s) {
@@ -315,8 +320,29 @@ int run_command(const RunOptions& opt) {
               << monitor.limits().speed_warn << " m/s, stop " << monitor.limits().speed_stop
               << " m/s; energy balance error warn " << 100 * monitor.limits().energy_warn
               << (monitor.limits().energy_warn > 0 ? " %" : " (off)") << "\n";
+  // A stop signal is also looked for between the guards' checks (issue 23:
+  // with a large guards.interval a SIGTERM waited for the end of the run,
+  // past any batch system's grace): one integer max-reduction every
+  // `signal_every` steps, about 0.1 s of wall time by the measured cost
+  // of a body-step (core/measured_rates.hpp), so a signal is acted on
+  // within a bounded time at no measurable cost. Every rank computes the
+  // same number from the input, so the reductions match.
+  const double step_seconds =
+      estimate_cost(plan.body_groups, 1).core_seconds / static_cast<double>(nranks);
+  const long long signal_every =
+      std::clamp<long long>(step_seconds > 0 ? static_cast<long long>(0.1 / step_seconds) : 1, 1,
+                            std::max<long long>(1, monitor.limits().interval));
+  auto signal_stop_message = [&](int request, long long s) {
+    std::ostringstream o;
+    o << "seeddem: stopped by signal " << request
+      << (request == SIGTERM  ? " (SIGTERM)"
+          : request == SIGINT ? " (SIGINT)"
+                              : "")
+      << " at step " << s << " of " << plan.steps << ", t = " << sim.time() << " s";
+    return o.str();
+  };
   for (long long s = first_step; s <= plan.steps; ++s) {
-    if (s == fault_step)
+    if (fault_step >= 0 && s == fault_step)
       throw std::runtime_error("injected fault (SEEDDEM_FAULT) at step " + std::to_string(s));
     try {
       sim.step();
@@ -361,13 +387,14 @@ int run_command(const RunOptions& opt) {
         stop_message = "seeddem: error: unstable run stopped at " + v.message;
       } else if (v.stop_requested && !last) {
         stop_code = 128 + v.request;
-        std::ostringstream o;
-        o << "seeddem: stopped by signal " << v.request
-          << (v.request == SIGTERM  ? " (SIGTERM)"
-              : v.request == SIGINT ? " (SIGINT)"
-                                    : "")
-          << " at step " << s << " of " << plan.steps << ", t = " << sim.time() << " s";
-        stop_message = o.str();
+        stop_message = signal_stop_message(v.request, s);
+      }
+    } else if (s % signal_every == 0) {
+      int request = stop_signal_received();
+      MPI_Allreduce(MPI_IN_PLACE, &request, 1, MPI_INT, MPI_MAX, comm);
+      if (request != 0) {
+        stop_code = 128 + request;
+        stop_message = signal_stop_message(request, s);
       }
     }
     const bool sampled = s % plan.thermo_every == 0 || last;
@@ -379,7 +406,7 @@ int run_command(const RunOptions& opt) {
       if (!w.empty() && rank == 0) std::cerr << "seeddem: warning: " << w << std::endl;
     }
     try {
-      if (s == io_fault_step) {
+      if (io_fault_step >= 0 && s == io_fault_step) {
         std::string e;
         if (rank == 0)
           e = "injected output fault (SEEDDEM_FAULT=io:" + std::to_string(s) + ") writing " +
@@ -467,6 +494,19 @@ int run_command(const RunOptions& opt) {
                   ell_failures = sim.decomposition().sum(sc.ellipsoid_search_failures);
   const auto metrics = scene->metrics();
 
+  // Rank 0 writes thermo.csv and summary.json; a failure there (disk full,
+  // folder made read-only) is an output failure, exit 3 on every rank
+  // (docs/output.md), not an internal error (issue 23).
+  int final_code = 0;
+  auto write_result = [&](const fs::path& path, const std::string& text) {
+    try {
+      write_atomically(path, text);
+    } catch (const std::exception& e) {
+      std::cerr << "seeddem: error: the run finished but its results could not be written: "
+                << e.what() << " (results.h5 and the checkpoints are complete)" << std::endl;
+      final_code = 3;
+    }
+  };
   if (rank == 0) {
     std::ostringstream csv;
     csv << std::setprecision(10) << "time_s,kinetic_energy_J,contacts,max_overlap_ratio,"
@@ -480,7 +520,7 @@ int run_command(const RunOptions& opt) {
       for (const Vec3& f : t.wall_force) csv << "," << f.x() << "," << f.y() << "," << f.z();
       csv << "\n";
     }
-    write_atomically(out / "thermo.csv", csv.str());
+    write_result(out / "thermo.csv", csv.str());
 
     nlohmann::json j;
     j["scene"] = plan.name;
@@ -538,7 +578,7 @@ int run_command(const RunOptions& opt) {
       j["soft_start"] = {{"initial_max_overlap_ratio", soft_overlap0},
                          {"capped_particle_steps", soft_capped}};
     if (!checkpoint.empty()) j["restarted_from"] = checkpoint;
-    write_atomically(out / "summary.json", j.dump(2) + "\n");
+    write_result(out / "summary.json", j.dump(2) + "\n");
     if (!opt.quiet) {
       std::cout << "done in " << human_time(wall) << " (" << std::scientific << std::setprecision(3)
                 << total_ps / wall << " particle-steps/s)\n"
@@ -556,7 +596,8 @@ int run_command(const RunOptions& opt) {
                 << (plan.output.vtk ? ", " + (out / "series.pvd").string() : std::string()) << "\n";
     }
   }
-  return 0;
+  MPI_Bcast(&final_code, 1, MPI_INT, 0, comm);
+  return final_code;
 }
 
 }  // namespace seeddem

@@ -13,14 +13,27 @@ namespace seeddem {
 namespace {
 double sphere_mass(double r, double rho) { return rho * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 
+// Rejection sampling of the truncated normal. insertion_refusal() keeps the
+// acceptance >= kMinAcceptance, so 10^7 rejections in a row (p < 1e-400)
+// mean a bug, not bad luck.
+constexpr double kMinAcceptance = 1e-3;
 double draw_radius(const InsertionSpec& s, std::mt19937_64& rng) {
   if (s.radius_std <= 0) return s.radius_mean;
   std::normal_distribution<double> nd(s.radius_mean, s.radius_std);
-  for (;;) {
+  for (long tries = 0; tries < 10000000; ++tries) {
     const double r = nd(rng);
     if (r >= s.radius_min && r <= s.radius_max) return r;
   }
+  throw std::runtime_error("no radius drawn inside [min, max] in 10^7 tries");
 }
+
+// Random sequential addition of equal spheres jams at a volume fraction of
+// about 0.384 (Feder 1980; Torquato et al. 2006); near it the attempts grow
+// without bound.
+constexpr double kRsaJamming = 0.38;
+// Above this many sites a lattice layer is sampled without listing it (a
+// 10-particle lattice in a 2 km region listed 2 TB of sites).
+constexpr long long kMaxListedSites = 1LL << 24;
 
 double max_radius(const InsertionSpec& s) {
   return s.radius_std > 0 ? s.radius_max : s.radius_mean;
@@ -31,11 +44,60 @@ bool enough(const InsertionSpec& s, long long n, double mass) {
 }
 }  // namespace
 
+double radius_acceptance(const InsertionSpec& s) {
+  if (s.radius_std <= 0) return 1.0;
+  const auto cdf = [&](double x) {
+    return 0.5 * std::erfc(-(x - s.radius_mean) / (s.radius_std * std::numbers::sqrt2));
+  };
+  return cdf(s.radius_max) - cdf(s.radius_min);
+}
+
+std::string insertion_refusal(const InsertionSpec& s) {
+  std::ostringstream o;
+  o.precision(3);
+  const double acc = radius_acceptance(s);
+  if (!(acc >= kMinAcceptance)) {
+    o << "radius: only " << acc * 100 << " % of the normal distribution (mean " << s.radius_mean
+      << " m, std " << s.radius_std << " m) lies in [min, max] = [" << s.radius_min << ", "
+      << s.radius_max << "] m (at least " << kMinAcceptance * 100
+      << " % is needed); reduce std or widen [min, max]";
+    return o.str();
+  }
+  const double rmax = max_radius(s);
+  const Vec3 span = s.hi - s.lo - Vec3::Constant(2 * rmax);
+  if ((span.array() < 0).any()) return "";  // insert_particles says so
+  if (s.method == InsertionSpec::Method::lattice) {
+    const double a = s.spacing > 0 ? s.spacing : 2.2 * rmax;
+    double sites = 1;
+    for (int d = 0; d < 3; ++d) sites *= std::floor(span[d] / a) + 1;
+    if (!(sites < 1e18)) {
+      o << "region: a lattice of " << sites << " sites (spacing " << a
+        << " m); shrink the region to what the particles need";
+      return o.str();
+    }
+  } else {
+    const double r3 = s.radius_mean * s.radius_mean * s.radius_mean;
+    const double v_mean =
+        4.0 / 3.0 * std::numbers::pi * r3 * (1.0 + 3.0 * std::pow(s.radius_std / s.radius_mean, 2));
+    const double v_region = (s.hi - s.lo).prod();
+    const double fraction = static_cast<double>(estimate_count(s)) * v_mean / v_region;
+    if (!(fraction <= kRsaJamming)) {
+      o << "region: random insertion of about " << static_cast<double>(estimate_count(s))
+        << " particles would fill " << fraction * 100 << " % of the region's volume; random "
+        << "sequential addition packs at most about " << kRsaJamming * 100
+        << " %: enlarge the region, insert fewer or use method: lattice";
+      return o.str();
+    }
+  }
+  return "";
+}
+
 long long estimate_count(const InsertionSpec& s) {
   if (s.count > 0) return s.count;
   const double m = sphere_mass(s.radius_mean, s.density) *
                    (1.0 + 3.0 * std::pow(s.radius_std / s.radius_mean, 2));
-  return static_cast<long long>(std::ceil(s.total_mass / m));
+  const double n = std::ceil(s.total_mass / m);
+  return n < 4e18 ? static_cast<long long>(n) : 4'000'000'000'000'000'000LL;  // saturated
 }
 
 InsertionResult insert_particles(Particles& p, const InsertionSpec& s, std::int64_t first_gid) {
@@ -48,6 +110,8 @@ InsertionResult insert_particles(Particles& p, const InsertionSpec& s, std::int6
   std::int64_t gid = first_gid;
   if (s.method == InsertionSpec::Method::lattice) {
     const double a = s.spacing > 0 ? s.spacing : 2.2 * rmax;
+    const std::string why = insertion_refusal(s);
+    if (!why.empty()) throw std::runtime_error(why);
     std::array<long long, 3> n;
     for (int d = 0; d < 3; ++d) n[d] = static_cast<long long>(std::floor((hi[d] - lo[d]) / a)) + 1;
     res.capacity = n[0] * n[1] * n[2];
@@ -56,9 +120,26 @@ InsertionResult insert_particles(Particles& p, const InsertionSpec& s, std::int6
     // Fill layer by layer from the bottom; the top layer takes random sites
     // so a partial layer is spread evenly.
     for (long long k = 0; k < n[2] && !enough(s, res.inserted, res.mass); ++k) {
-      std::vector<long long> sites(layer);
-      for (long long q = 0; q < layer; ++q) sites[q] = q;
-      std::shuffle(sites.begin(), sites.end(), rng);
+      std::vector<long long> sites;
+      if (layer <= kMaxListedSites) {
+        sites.resize(layer);
+        for (long long q = 0; q < layer; ++q) sites[q] = q;
+        std::shuffle(sites.begin(), sites.end(), rng);
+      } else {
+        // A huge layer: distinct random sites without listing them (Floyd's
+        // algorithm), as many as a count target still needs or as the
+        // listed limit allows (a mass target of that many is refused by the
+        // memory check before insertion).
+        const long long want =
+            std::min(kMaxListedSites, s.count > 0 ? s.count - res.inserted : kMaxListedSites);
+        std::unordered_map<long long, char> taken;
+        for (long long j = layer - want; j < layer; ++j) {
+          const long long t = std::uniform_int_distribution<long long>(0, j)(rng);
+          const long long pick = taken.count(t) ? j : t;
+          taken.emplace(pick, 1);
+          sites.push_back(pick);
+        }
+      }
       for (long long q : sites) {
         if (enough(s, res.inserted, res.mass)) break;
         const long long ix = q % n[0], iy = q / n[0];
@@ -80,6 +161,8 @@ InsertionResult insert_particles(Particles& p, const InsertionSpec& s, std::int6
     std::unordered_multimap<long long, std::pair<Vec3, double>> grid;
     std::uniform_real_distribution<double> ux(lo.x(), hi.x()), uy(lo.y(), hi.y()),
         uz(lo.z(), hi.z());
+    const std::string why = insertion_refusal(s);
+    if (!why.empty()) throw std::runtime_error(why);
     const long long target = estimate_count(s);
     const long long max_attempts = 200 * std::max<long long>(target, 100);
     res.capacity = max_attempts;

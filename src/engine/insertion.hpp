@@ -39,4 +39,14 @@ InsertionResult insert_particles(Particles& p, const InsertionSpec& spec, std::i
 // Expected particle count for a mass target (for `seeddem check`).
 long long estimate_count(const InsertionSpec& spec);
 
+// Why `spec` cannot be inserted in bounded time and memory ("" if it can),
+// checked before any particle is drawn (issue 23): a truncated normal whose
+// [min, max] holds too little of the distribution (rejection sampling would
+// not end), a lattice of more sites than a 64-bit count, random sequential
+// addition asked for more than it can pack (about 38 % of the volume).
+std::string insertion_refusal(const InsertionSpec& spec);
+
+// The fraction of N(mean, std) inside [min, max] (1 for a fixed radius).
+double radius_acceptance(const InsertionSpec& spec);
+
 }  // namespace seeddem

@@ -50,7 +50,12 @@ std::string h5_error_text() {
 }
 
 [[noreturn]] void h5_fail(const std::string& what) {
-  const std::string why = h5_error_text();
+  const int err = errno;  // the system call under a failed write, if any
+  std::string why = h5_error_text();
+  // HDF5's stack says only "file write failed"; the cause a user can act
+  // on is the system's (MPI-IO prints it on its own line, if at all).
+  if (err == ENOSPC || err == EROFS || err == EDQUOT || err == EIO || err == EFBIG)
+    why += std::string(why.empty() ? "" : "; ") + std::strerror(err);
   throw OutputError(what + (why.empty() ? "" : ": " + why));
 }
 
@@ -69,14 +74,29 @@ class H5Handle {
   H5Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
   H5Handle(const H5Handle&) = delete;
   H5Handle& operator=(const H5Handle&) = delete;
-  H5Handle(H5Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = -1; }
+  H5Handle(H5Handle&& o) noexcept
+      : id_(o.id_), close_(o.close_), parallel_write_(o.parallel_write_) {
+    o.id_ = -1;
+  }
   H5Handle& operator=(H5Handle&& o) noexcept {
     std::swap(id_, o.id_);
     std::swap(close_, o.close_);
+    std::swap(parallel_write_, o.parallel_write_);
     return *this;
   }
+  // A file open for writing on all ranks is not closed while an exception
+  // unwinds: H5Fclose is collective, and when one rank's write failed
+  // (ENOSPC, EROFS) the others are still inside a collective write, so the
+  // close deadlocked the job before the catch could MPI_Abort it (found by
+  // tests/e2e/output_faults_preload.sh, issue 23). The handle is left to
+  // the abort; the file is the .tmp of a checkpoint or results.h5 under its
+  // .writing marker, both treated as incomplete.
   ~H5Handle() {
-    if (id_ >= 0) close_(id_);
+    if (id_ >= 0 && !(parallel_write_ && std::uncaught_exceptions() > 0)) close_(id_);
+  }
+  H5Handle&& for_parallel_write() && {
+    parallel_write_ = true;
+    return std::move(*this);
   }
   hid_t get() const { return id_; }
   operator hid_t() const { return id_; }
@@ -90,6 +110,7 @@ class H5Handle {
  private:
   hid_t id_ = -1;
   herr_t (*close_)(hid_t) = nullptr;
+  bool parallel_write_ = false;
 };
 
 H5Handle plist(hid_t cls) { return {ck_id(H5Pcreate(cls), "H5Pcreate"), H5Pclose}; }
@@ -107,13 +128,17 @@ H5Handle create_file(MPI_Comm comm, const std::string& path) {
   H5Handle fcpl = plist(H5P_FILE_CREATE);
   ck(H5Pset_attr_phase_change(fcpl, 0, 0), "H5Pset_attr_phase_change");
   H5Handle fapl = mpio_fapl(comm);
-  return {ck_id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, fapl), "cannot create " + path),
-          H5Fclose};
+  return H5Handle(
+             ck_id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, fapl), "cannot create " + path),
+             H5Fclose)
+      .for_parallel_write();
 }
 
 H5Handle open_file(MPI_Comm comm, const std::string& path, unsigned flags) {
   H5Handle fapl = mpio_fapl(comm);
-  return {ck_id(H5Fopen(path.c_str(), flags, fapl), "cannot open " + path), H5Fclose};
+  H5Handle f(ck_id(H5Fopen(path.c_str(), flags, fapl), "cannot open " + path), H5Fclose);
+  if (flags & H5F_ACC_RDWR) return std::move(f).for_parallel_write();
+  return f;
 }
 
 H5Handle collective_dxpl() {

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -37,8 +39,39 @@ std::vector<std::string> split(const std::string& s, char sep) {
   return out;
 }
 
+// At most nine digits: std::stoul cannot overflow, and no list is that long.
 bool is_index(const std::string& s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return std::isdigit(c); });
+  return !s.empty() && s.size() <= 9 &&
+         std::all_of(s.begin(), s.end(), [](char c) { return std::isdigit(c); });
+}
+
+// Limits on what an input may make the parser do (issue 23). A scene is a
+// few kB; yaml-cpp needs ~90 bytes of memory per input byte of a long list,
+// so 4 MiB bounds the parse at a few hundred MB. Aliases share nodes, so a
+// small file can name 10^8 nodes ("billion laughs"): every tree is walked
+// once with a budget before anything copies or reads it.
+constexpr std::uintmax_t kMaxSceneBytes = 4u << 20;
+constexpr std::size_t kMaxOverrideBytes = 64u << 10;
+constexpr long kMaxNodes = 1000000;
+
+// Walks `n` as a reader would (aliases expanded), failing past kMaxNodes
+// visits and on any mapping key that is not a plain scalar (`? [a, b]`).
+void check_tree(const YAML::Node& n, const std::string& where_file, long& visits) {
+  if (++visits > kMaxNodes)
+    throw InputError(where_file + ": the input expands to more than " + std::to_string(kMaxNodes) +
+                     " YAML nodes (nested aliases?); a scene needs a few hundred");
+  if (n.IsSequence()) {
+    for (const auto& e : n) check_tree(e, where_file, visits);
+  } else if (n.IsMap()) {
+    for (const auto& kv : n) {
+      if (!kv.first.IsScalar()) {
+        const auto m = kv.first.Mark();
+        throw InputError(where_file + (m.line >= 0 ? ":" + std::to_string(m.line + 1) : "") +
+                         ": a mapping key must be a plain name, not a list or mapping");
+      }
+      check_tree(kv.second, where_file, visits);
+    }
+  }
 }
 
 // A copy of n without source marks. A `--set` value is parsed from its own
@@ -71,11 +104,19 @@ InputError override_error(const std::string& file, const std::string& key,
 YAML::Node override_value(const std::string& file, const std::string& key,
                           const std::string& value) {
   if (value.empty()) throw override_error(file, key, "the value is empty");
+  if (value.size() > kMaxOverrideBytes)
+    throw override_error(file, key,
+                         "the value is " + std::to_string(value.size()) + " bytes, more than " +
+                             std::to_string(kMaxOverrideBytes));
+  YAML::Node parsed;
   try {
-    return without_marks(YAML::Load(value));
+    parsed = YAML::Load(value);
   } catch (const YAML::Exception&) {
     throw override_error(file, key, "malformed value '" + value + "'");
   }
+  long visits = 0;
+  check_tree(parsed, file + " (from --set): key '" + key + "'", visits);
+  return without_marks(parsed);
 }
 
 // A near-miss spelling of `key` (not just any short key a few edits away:
@@ -94,17 +135,36 @@ InputNode::InputNode(YAML::Node node, std::string path, std::shared_ptr<const st
 
 InputNode InputNode::load(const std::string& file, const std::vector<std::string>& overrides) {
   auto fname = std::make_shared<const std::string>(file);
-  std::ifstream in(file);
+  // A directory, FIFO or device (/dev/zero) is refused before reading: they
+  // would fail deep in the stream, block or never end.
+  std::error_code ec;
+  const auto st = std::filesystem::status(file, ec);
+  if (ec || !std::filesystem::exists(st)) throw InputError(file + ": cannot open the scene file");
+  if (std::filesystem::is_directory(st))
+    throw InputError(file + ": is a directory, not a scene file");
+  if (!std::filesystem::is_regular_file(st))
+    throw InputError(file + ": not a regular file (a scene is a YAML file)");
+  const std::uintmax_t bytes = std::filesystem::file_size(file, ec);
+  if (ec || bytes > kMaxSceneBytes)
+    throw InputError(file + ": " +
+                     (ec ? std::string("cannot read its size")
+                         : std::to_string(bytes) + " bytes, more than the " +
+                               std::to_string(kMaxSceneBytes) + " a scene file may have"));
+  std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(file + ": cannot open the scene file");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw InputError(file + ": cannot read the scene file");
   YAML::Node root;
   try {
-    root = YAML::Load(in);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     std::ostringstream o;
     o << file << ":" << e.mark.line + 1 << ": malformed YAML: " << e.msg;
     throw InputError(o.str());
   }
   if (!root.IsMap()) throw InputError(file + ": the scene must be a YAML mapping");
+  long visits = 0;
+  check_tree(root, file, visits);
   for (const std::string& ov : overrides) {
     const auto eq = ov.find('=');
     if (eq == std::string::npos || eq == 0)
@@ -235,9 +295,10 @@ double InputNode::number(const std::string& key) const {
   YAML::Node n = get(key);
   double v = 0;
   if (!n.IsScalar() || !YAML::convert<double>::decode(n, v))
-    fail(key, "expected a number, got '" + (n.IsScalar() ? n.Scalar() : std::string("<") +
-                                                                  (n.IsMap() ? "mapping" : "list") +
-                                                                  ">") + "'");
+    fail(key, "expected a number, got '" +
+                  (n.IsScalar() ? n.Scalar()
+                                : std::string("<") + (n.IsMap() ? "mapping" : "list") + ">") +
+                  "'");
   if (!std::isfinite(v)) fail(key, "expected a finite number");
   return v;
 }
@@ -264,6 +325,23 @@ long long InputNode::integer(const std::string& key, long long fallback) const {
     return fallback;
   }
   return integer(key);
+}
+
+long long InputNode::integer_in(const std::string& key, long long lo, long long hi) const {
+  const long long v = integer(key);
+  if (v < lo || v > hi)
+    fail(key, "value " + std::to_string(v) + " is outside [" + std::to_string(lo) + ", " +
+                  std::to_string(hi) + "]");
+  return v;
+}
+
+long long InputNode::integer_in(const std::string& key, long long fallback, long long lo,
+                                long long hi) const {
+  if (!has(key)) {
+    used_->insert(key);
+    return fallback;
+  }
+  return integer_in(key, lo, hi);
 }
 
 bool InputNode::boolean(const std::string& key, bool fallback) const {

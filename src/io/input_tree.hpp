@@ -32,7 +32,7 @@ class InputNode {
 
   const std::string& path() const { return path_; }
   const std::string& file() const { return *file_; }
-  int line() const;  // 1-based; 0 if unknown (e.g. from --set)
+  int line() const;                                      // 1-based; 0 if unknown (e.g. from --set)
   std::string where(const std::string& key = "") const;  // "file:line: key 'a.b'"
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
 
@@ -46,6 +46,11 @@ class InputNode {
   double number(const std::string& key, double fallback) const;
   long long integer(const std::string& key) const;
   long long integer(const std::string& key, long long fallback) const;
+  // Checked integers: fail unless lo <= v <= hi (every count that sizes an
+  // allocation or a loop has one, so no input wraps or exhausts memory).
+  long long integer_in(const std::string& key, long long lo, long long hi) const;
+  long long integer_in(const std::string& key, long long fallback, long long lo,
+                       long long hi) const;
   bool boolean(const std::string& key, bool fallback) const;
   std::string string(const std::string& key) const;
   std::string string(const std::string& key, const std::string& fallback) const;

@@ -3,13 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/step_count.hpp"
+
 namespace seeddem {
 
 namespace {
 // Interval (s) -> steps; 0 stays 0 ("only first and last step").
 long long every_steps(double interval, double dt) {
   if (interval <= 0) return 0;
-  return std::max<long long>(1, std::llround(interval / dt));
+  return interval_steps(interval, dt);
 }
 }  // namespace
 
@@ -25,9 +27,7 @@ OutputPlan parse_output_plan(const InputNode& root, double dt) {
   plan.snapshot_interval =
       out->in_range("snapshot_interval", plan.snapshot_interval, 0.0, 1e30, false, true);
   plan.hdf5 = out->boolean("snapshots", true);
-  plan.compression = static_cast<int>(out->integer("compression", plan.compression));
-  if (plan.compression < 0 || plan.compression > 9)
-    out->fail("compression", "must be a deflate level from 0 (none) to 9");
+  plan.compression = static_cast<int>(out->integer_in("compression", plan.compression, 0, 9));
 
   if (const std::optional<InputNode> vtk = out->optional_child("vtk")) {
     plan.vtk = vtk->boolean("enabled", true);
@@ -49,8 +49,8 @@ OutputPlan parse_output_plan(const InputNode& root, double dt) {
   if (const std::optional<InputNode> cp = out->optional_child("checkpoint")) {
     plan.checkpoint_interval =
         cp->in_range("interval", plan.checkpoint_interval, 0.0, 1e30, false, true);
-    const long long keep = cp->integer("keep", plan.checkpoints_kept);
-    if (keep < 1) cp->fail("keep", "must be >= 1 (the newest checkpoint is always kept)");
+    // (4294967296 became 0 through the int; 1 to 10^6 is what a disk holds.)
+    const long long keep = cp->integer_in("keep", plan.checkpoints_kept, 1, 1000000);
     plan.checkpoints_kept = static_cast<int>(keep);
     cp->finish();
   }

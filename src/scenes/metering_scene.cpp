@@ -363,8 +363,8 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
   const double av = plate.number("angular_velocity");
   if (!(av > 0)) plate.fail("angular_velocity", "AV must be > 0 rad/s");
   const double t0 = plate.in_range("start_time", 0.1, 0.0, 1e9, false, true);
-  const int segments = static_cast<int>(plate.integer("segments", 120));
-  if (segments < 12) plate.fail("segments", "must be >= 12");
+  // 12 to 100000 facets round the plate (1e9 ended in bad_alloc).
+  const int segments = static_cast<int>(plate.integer_in("segments", 120, 12, 100000));
   plate.finish();
 
   // ---- suction model ----
@@ -423,8 +423,7 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
     r.name = rn.string("name");
     r.radius = rn.positive("radius");
     r.hole_diameter = rn.positive("hole_diameter");
-    r.holes = static_cast<int>(rn.integer("holes"));
-    if (r.holes < 1) rn.fail("holes", "must be >= 1");
+    r.holes = static_cast<int>(rn.integer_in("holes", 1, 100000));
     r.phase = rn.number("phase", 0.0) * kDeg;
     r.scraper_angle = rn.in_range("scraper_angle", -180.0, 180.0, false, false) * kDeg;
     r.scraper_clearance = rn.in_range("scraper_clearance", scr_clear, 0.0, 1.0, true, true);

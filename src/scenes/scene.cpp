@@ -1,11 +1,16 @@
 #include "scenes/scene.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+
+#include "core/step_count.hpp"
 
 namespace seeddem {
 
 namespace {
+unsigned char uc(char c) { return static_cast<unsigned char>(c); }
+
 std::map<std::string, SceneFactory>& registry() {
   static std::map<std::string, SceneFactory> r;
   return r;
@@ -30,8 +35,7 @@ void parse_guards(const InputNode& root, RunPlan& plan) {
   if (auto g = root.optional_child("guards")) {
     StabilityLimits& l = plan.guards;
     l.enabled = g->boolean("enabled", true);
-    l.interval = g->integer("interval", l.interval);
-    if (l.interval < 1) g->fail("interval", "must be >= 1 (steps between checks)");
+    l.interval = g->integer_in("interval", l.interval, 1, kNeverSteps);  // steps between checks
     l.overlap_warn = g->positive("overlap_warn", l.overlap_warn);
     l.overlap_stop = g->positive("overlap_stop", l.overlap_stop);
     if (l.overlap_warn > l.overlap_stop)
@@ -61,6 +65,17 @@ std::unique_ptr<Scene> build_scene(const InputNode& root, MPI_Comm comm) {
   register_builtin_scenes();
   const InputNode sc = root.child("scene");
   const std::string name = sc.string("name");
+  // The name becomes file and folder names (out/<name>/, the tray's files):
+  // "../x" or "/tmp/x" wrote results, and deleted old checkpoints, outside
+  // the output folder (issue 23). Letters, digits, '_', '-', '.', not first.
+  const bool plain = !name.empty() && name.size() <= 100 && std::isalnum(uc(name[0])) &&
+                     std::all_of(name.begin(), name.end(), [](char c) {
+                       return std::isalnum(uc(c)) || c == '_' || c == '-' || c == '.';
+                     });
+  if (!plain)
+    sc.fail("name", "'" + name +
+                        "' is not a plain name: up to 100 letters, digits, '_', '-' "
+                        "or '.', starting with a letter or digit (it names files and folders)");
   const std::string type = sc.choice("type", scene_types(), "generic");
   const double settled_at = sc.number("settled_at", -1.0);
   const double average_from = sc.number("average_from", 0.0);
@@ -71,8 +86,7 @@ std::unique_ptr<Scene> build_scene(const InputNode& root, MPI_Comm comm) {
   scene->plan.type = type;
   scene->plan.settled_at = settled_at;
   scene->plan.average_from = average_from;
-  scene->plan.thermo_every =
-      std::max<long long>(1, static_cast<long long>(std::llround(thermo / scene->plan.dt)));
+  scene->plan.thermo_every = interval_steps(thermo, scene->plan.dt);
   scene->plan.output = parse_output_plan(root, scene->plan.dt);
   parse_guards(root, scene->plan);
   root.finish();

@@ -1,5 +1,8 @@
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -7,6 +10,7 @@
 
 #include "core/clump_fill.hpp"
 #include "core/rigid_body.hpp"
+#include "core/step_count.hpp"
 #include "engine/insertion.hpp"
 #include "io/stl_reader.hpp"
 #include "scenes/scene.hpp"
@@ -17,6 +21,25 @@ namespace seeddem {
 namespace {
 
 using scene_util::fmt;
+
+// Memory per particle: particle arrays (~ 15 doubles + 3 ints) + ~8
+// neighbour pairs of (2 ints + spring + flag), x1.5 for vector growth and
+// ghosts (the figure `seeddem check` prints).
+constexpr double kBytesPerParticle = (18.0 * 8 + 8 * (2 * 4 + 24 + 1)) * 1.5;
+
+// The memory a scene may need: this node's physical memory, or less when
+// SEEDDEM_MEMORY_LIMIT (bytes) says so (a shared node, the fuzz harness);
+// 0 if unknown.
+double physical_memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), size = ::sysconf(_SC_PAGE_SIZE);
+  double have = pages > 0 && size > 0 ? static_cast<double>(pages) * static_cast<double>(size) : 0;
+  if (const char* lim = std::getenv("SEEDDEM_MEMORY_LIMIT")) {
+    char* end = nullptr;
+    const double v = std::strtod(lim, &end);
+    if (end != lim && *end == '\0' && v > 0 && (have <= 0 || v < have)) have = v;
+  }
+  return have;
+}
 
 Material parse_material(const InputNode& n) {
   Material m;
@@ -248,11 +271,17 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
   const InputNode simn = root.child("simulation");
   plan.duration = simn.positive("duration");
   cfg.gravity = simn.vec3("gravity", Vec3(0, 0, -9.81));
+  if (cfg.gravity.norm() > 1e4) simn.fail("gravity", "|g| must be <= 1e4 m/s2 (1000 g)");
   const InputNode dom = simn.child("domain");
   cfg.domain.lo = dom.vec3("min");
   cfg.domain.hi = dom.vec3("max");
   if ((cfg.domain.hi.array() <= cfg.domain.lo.array()).any())
     dom.fail("max", "must exceed 'min' in every coordinate");
+  // Within 10 km of the origin: cell and lattice counts derived from the
+  // domain stay far from integer overflow (a seeder is a metre across).
+  if ((cfg.domain.lo.array().abs() > 1e4).any() || (cfg.domain.hi.array().abs() > 1e4).any())
+    dom.fail((cfg.domain.lo.array().abs() > 1e4).any() ? "min" : "max",
+             "every coordinate must lie within 10 km (1e4 m) of the origin");
   // Periodic axes: a list of axis names, e.g. [x, y].
   if (dom.has("periodic"))
     for (const std::string& a : dom.strings("periodic")) {
@@ -336,7 +365,8 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
       shapes.shapes.push_back(shape);
       // A mass target counts bodies (the bounding sphere is heavier).
       if (s.count == 0) {
-        s.count = static_cast<long long>(std::ceil(s.total_mass / (s.density * shape.volume)));
+        const double n = std::ceil(s.total_mass / (s.density * shape.volume));
+        s.count = n < 4e18 ? static_cast<long long>(n) : 4'000'000'000'000'000'000LL;
         s.total_mass = 0;
       }
     } else if (in.has("radius") && in.raw()["radius"].IsMap()) {
@@ -421,6 +451,24 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
     const double r1 = s.radius_std > 0 ? s.radius_max : s.radius_mean;
     rmin = std::min(rmin, r0);
     rmax = std::max(rmax, r1);
+    // Refused before any particle is drawn (issue 23): inputs whose
+    // insertion would not end or would not fit in memory.
+    if (const std::string why = insertion_refusal(s); !why.empty()) {
+      const auto colon = why.find(": ");
+      in.fail(why.substr(0, colon), why.substr(colon + 2));
+    }
+    {
+      // Every rank draws every particle of the scene (below), so one node
+      // must hold them all: seeddem check's estimate against its memory.
+      const double target = static_cast<double>(estimate_count(s));
+      const double need = (static_cast<double>(count) + target) * kBytesPerParticle;
+      const double have = physical_memory_bytes();
+      if (have > 0 && need > have)
+        in.fail(in.has("count") ? "count" : "mass",
+                fmt(target) + " particles need about " + fmt(need / 1073741824.0, " GiB") +
+                    " (seeddem check's estimate, every rank draws them all at insertion), " +
+                    "more than this machine's " + fmt(have / 1073741824.0, " GiB"));
+    }
     // Every rank draws the same particles (same seed); rank 0 keeps them
     // and setup() distributes them to their owners.
     try {
@@ -540,19 +588,28 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
                                " long, shorter than two ghost layers (2 x " + fmt(ghost, " m") +
                                " = largest diameter + skin): a particle would meet its own image");
   }
-  cfg.sort_interval = static_cast<int>(simn.integer("sort_interval", 10));
-  if (cfg.sort_interval < 0) simn.fail("sort_interval", "must be >= 0 (0: never sort)");
+  // 0: never sort.
+  cfg.sort_interval = static_cast<int>(simn.integer_in("sort_interval", 10, 0, 1000000000));
   simn.finish();
-  plan.steps = static_cast<long long>(std::ceil(plan.duration / plan.dt - 1e-9));
+  // Checked before the cast (issue 23): 1e300 s gave -2^63 steps and a run
+  // that did nothing with exit 0; a time step longer than the run gave 0.
+  const double steps = std::ceil(plan.duration / plan.dt - 1e-9);
+  if (!(steps <= static_cast<double>(kMaxRunSteps)))
+    simn.fail("duration", fmt(plan.duration, " s") + " at dt = " + fmt(plan.dt, " s") + " is " +
+                              fmt(steps) + " steps, more than the " + fmt(double(kMaxRunSteps)) +
+                              " a run may have");
+  if (steps < 1)
+    simn.fail("duration", fmt(plan.duration, " s") +
+                              " is shorter than one time step (dt = " + fmt(plan.dt, " s") +
+                              "); check the duration and the materials' " + "Young's moduli");
+  plan.steps = static_cast<long long>(steps);
 
   scene.sim = std::make_unique<Simulation>(comm, cfg, mats);
   scene.sim->particles = std::move(particles);
   scene.sim->walls = std::move(walls);
   scene.sim->shapes = shapes;
 
-  // Memory: particle arrays (~ 15 doubles + 3 ints) + ~8 neighbour pairs of
-  // (2 ints + spring + flag) per particle, x3 for vector growth and ghosts.
-  plan.estimated_memory = count * (18.0 * 8 + 8 * (2 * 4 + 24 + 1)) * 1.5;
+  plan.estimated_memory = count * kBytesPerParticle;
   scene.derived = {
       {"particles", std::to_string(count)},
       {"total mass", fmt(mass, " kg")},

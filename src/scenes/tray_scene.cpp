@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "analysis/plane_fit.hpp"
+#include "core/step_count.hpp"
 #include "io/hdf5_output.hpp"
 #include "scenes/scene_util.hpp"
 
@@ -269,10 +270,10 @@ TrayInput parse_tray(const InputNode& t) {
   sen.finish();
 
   const InputNode gt = block(t, "ground_truth");
-  in.areas_x = static_cast<int>(gt.integer("areas_x", tp::kAreasX));
-  in.areas_y = static_cast<int>(gt.integer("areas_y", tp::kAreasY));
-  if (in.areas_x < 2 || in.areas_y < 2)
-    gt.fail(in.areas_x < 2 ? "areas_x" : "areas_y", "need at least 2 x 2 areas for a plane fit");
+  // At least 2 x 2 for a plane fit; at most 1000 a side (1e5 ran 0.3 s and
+  // ended in bad_alloc: each area is a series of the ground truth).
+  in.areas_x = static_cast<int>(gt.integer_in("areas_x", tp::kAreasX, 2, 1000));
+  in.areas_y = static_cast<int>(gt.integer_in("areas_y", tp::kAreasY, 2, 1000));
   in.gt_interval = gt.positive("interval", 0.01);
   gt.finish();
 
@@ -316,6 +317,11 @@ TrayScene::TrayScene(const InputNode& root, MPI_Comm comm)
   if (rho <= 0) tray.child("seed").fail("material", "unknown material '" + in.seed_material + "'");
   const double mass_kg = in.kappa0 * in.length * in.width * 10.0;  // g/cm2 * cm2 / 1000
   const double m_seed = rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  // (checked before the casts: a 1e300 m tray must not wrap a count)
+  if (!(mass_kg / m_seed < 1e12))
+    tray.fail("kappa0", "the loading is " + fmt(mass_kg / m_seed) + " seeds, more than 10^12");
+  if (!(std::max(in.length, in.width) / in.spacing < 1e9))
+    tray.fail("length", "the tray is more than 10^9 lattice spacings long");
   const auto n_seeds = static_cast<long long>(std::ceil(mass_kg / m_seed));
   // Lattice sites hold the seed's bounding sphere.
   const double rs = in.site_radius;
@@ -453,8 +459,7 @@ TrayScene::TrayScene(const InputNode& root, MPI_Comm comm)
   if (in.sample_rate * dt > 1.0 + 1e-9)
     block(tray, "sensors").fail("sample_rate", "above 1 / dt = " + fmt(1.0 / dt, " Hz"));
   // floor: the actual rate is at least the one asked for (paper: >= 1 kHz).
-  sample_every_ = std::max<long long>(
-      1, static_cast<long long>(std::floor(1.0 / (in.sample_rate * dt) + 1e-9)));
+  sample_every_ = interval_steps_floor(1.0 / in.sample_rate, dt);
   const double fs = 1.0 / (static_cast<double>(sample_every_) * dt);
   if (in.cutoff >= 0.5 * fs) {
     const std::string msg = "filter cut-off " + fmt(in.cutoff, " Hz") +
@@ -462,8 +467,7 @@ TrayScene::TrayScene(const InputNode& root, MPI_Comm comm)
                             " of the sensor sampling (" + fmt(fs, " Hz") + ")";
     block(tray, "pipeline").fail("cutoff", msg);
   }
-  gt_stride_ = std::max<long long>(
-      1, std::llround(in.gt_interval / (static_cast<double>(sample_every_) * dt)));
+  gt_stride_ = interval_steps(in.gt_interval, static_cast<double>(sample_every_) * dt);
   record_from_ = in.settle_time;
   output_dir_given_ = !in.output_dir.empty();
   output_dir_ = in.output_dir.empty() ? "out/" + root.child("scene").string("name") : in.output_dir;

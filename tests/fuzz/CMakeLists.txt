@@ -1,5 +1,6 @@
 # libFuzzer harnesses (issue 10): the scene YAML parser and validator
-# (InputNode + build_scene, up to the point before a run) and the STL reader.
+# (InputNode + build_scene, up to the point before a run), the STL reader
+# and the design-of-experiments CSV table reader.
 # A separate project because it must be built with clang and
 # -fsanitize=fuzzer,address,undefined. The main build builds it from the
 # ctest fixture fuzz_build (tests/CMakeLists.txt, when clang++ is found) for
@@ -76,7 +77,10 @@ target_link_libraries(fuzz_scene PRIVATE PkgConfig::HDF5P MPI::MPI_CXX Eigen3::E
 # The STL reader alone: one source file, so this harness builds in seconds.
 add_executable(fuzz_stl fuzz_stl.cpp ${SEEDDEM_ROOT}/src/io/stl_reader.cpp)
 target_link_libraries(fuzz_stl PRIVATE Eigen3::Eigen ${VTK_LIBRARIES})
-foreach(h fuzz_scene fuzz_stl)
+# The design-of-experiments CSV table: its parser alone (Eigen headers only).
+add_executable(fuzz_doe_table fuzz_doe_table.cpp ${SEEDDEM_ROOT}/src/analysis/doe_design.cpp)
+target_link_libraries(fuzz_doe_table PRIVATE Eigen3::Eigen)
+foreach(h fuzz_scene fuzz_stl fuzz_doe_table)
   target_include_directories(${h} PRIVATE ${SEEDDEM_ROOT}/src)
   target_compile_options(${h} PRIVATE ${_fuzz_flags} ${SAN})
   target_link_options(${h} PRIVATE -fsanitize=fuzzer,address,undefined)

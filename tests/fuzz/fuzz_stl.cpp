@@ -28,7 +28,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   try {
     seeddem::read_stl(g_path, 1.0);
-  } catch (const std::exception&) {
+  } catch (const seeddem::StlError&) {
+    // refused (the scene reports it at the wall's `file` key, exit 2)
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fuzz_stl: not an STL error: %s\n", e.what());
+    std::abort();
   }
   return 0;
 }

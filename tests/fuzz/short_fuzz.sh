@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # A short libFuzzer run of one harness (ctest: fuzz_short_scene,
-# fuzz_short_stl), from the seed corpus plus the kept regressions. Fails on
-# any crash, sanitizer report (ASan, UBSan: -fno-sanitize-recover) or
-# out-of-memory (> 2 GB RSS: the STL reader's old bug class). As in
-# run_fuzz.sh, leaks are not checked (MPI, VTK and yaml-cpp keep
-# allocations to exit) and a slow input (-timeout) is not a failure: a
-# mutated count or duration can make build_scene legitimately slow under
-# ASan; -fork=1 restarts the worker after one and the run goes on.
+# fuzz_short_stl, fuzz_short_doe_table), from the seed corpus plus the kept
+# regressions. Fails on any crash, sanitizer report (ASan, UBSan:
+# -fno-sanitize-recover), abort (the harnesses abort on any exception that
+# is not an input error: the CLI would exit 1 for a user's mistake),
+# out-of-memory (> 2 GB RSS: the STL reader's old bug class) and timeout
+# (an input that runs > 10 s is a hang: every count that sizes work is
+# bounded by the input check, issue 23; the scene harness sets the check's
+# memory bound, SEEDDEM_MEMORY_LIMIT, to 256 MB). Leaks are not checked
+# (MPI, VTK and yaml-cpp keep allocations to exit).
 # Fixed -seed: the same machine explores the same inputs first.
 #   bash short_fuzz.sh scene|stl FUZZ-BUILD-DIR SOURCE-DIR SECONDS
 set -u
@@ -32,6 +34,7 @@ case $h in
     write_tiny_scene "$work/corpus/tiny.yaml"
     ;;
   stl) cp "$src"/tests/fuzz/corpus/stl/*.stl "$work/corpus/" ;;
+  doe_table) cp "$src"/tests/data/*.csv "$work/corpus/" ;;
   *) echo "unknown harness $h"; exit 1 ;;
 esac
 cp "$src"/tests/fuzz/regressions/"${h}"_* "$work/corpus/" 2>/dev/null
@@ -39,14 +42,14 @@ seeds=$(ls "$work/corpus" | wc -l)  # (fork mode adds what it finds to this fold
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_ess_singleton_isolated=1
 export OMPI_MCA_orte_tmpdir_base=$work/.ompi
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1
-"$exe" -seed=1 -fork=1 -ignore_timeouts=1 -ignore_ooms=0 -ignore_crashes=0 \
+"$exe" -seed=1 -fork=1 -ignore_timeouts=0 -ignore_ooms=0 -ignore_crashes=0 \
   -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=16384 -print_final_stats=1 \
   -artifact_prefix="$work/artifacts/" "$work/corpus" >"$work/log" 2>&1
 code=$?
 grep -E '^#[0-9]+: cov: ' "$work/log" | tail -1
 grep -E 'stat::number_of_executed_units|stat::peak_rss' "$work/log"
-found=$(ls "$work/artifacts" | grep -Ev '^(timeout|slow-unit)-' || true)
-report=$(grep -E 'ERROR: AddressSanitizer|ERROR: LeakSanitizer|runtime error|deadly signal|out-of-memory' "$work/log" | head -5)
+found=$(ls "$work/artifacts" | grep -Ev '^slow-unit-' || true)
+report=$(grep -E 'ERROR: AddressSanitizer|ERROR: LeakSanitizer|runtime error|deadly signal|out-of-memory|ALARM: working on the last Unit|not an input error|not an STL error|not a DoeInputError' "$work/log" | head -5)
 if [ "$code" -ne 0 ] || [ -n "$found" ] || [ -n "$report" ]; then
   keep=$bin/short_fuzz_$h
   rm -rf "$keep" && mkdir -p "$keep" && cp -r "$work/artifacts" "$work/log" "$keep/"
@@ -57,4 +60,4 @@ if [ "$code" -ne 0 ] || [ -n "$found" ] || [ -n "$report" ]; then
   echo "tests/fuzz/regressions/${h}_<what> (replayed by ctest -R fuzz_regressions)"
   exit 1
 fi
-echo "ok: fuzz_$h ran $secs s from $seeds seeds: no crash, sanitizer report or out-of-memory"
+echo "ok: fuzz_$h ran $secs s from $seeds seeds: no crash, sanitizer report, non-input exception, timeout or out-of-memory"
