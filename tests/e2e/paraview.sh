@@ -132,7 +132,10 @@ fi
 RENDER=()
 if [ -n "${DISPLAY:-}" ]; then RENDER=(env)
 elif command -v xvfb-run >/dev/null; then RENDER=(xvfb-run -a -s "-screen 0 1024x768x24")
-else echo "skip  rendering the ellipsoids: no X display and no xvfb-run (Debian package xvfb)"; fi
+else
+  echo "skip  rendering the ellipsoids: no X display and no xvfb-run (Debian package xvfb)"
+  RENDER_SKIPPED=1
+fi
 PNG=$WORK/rice.png
 [ ${#RENDER[@]} -eq 0 ] && PNG=""
 
@@ -252,4 +255,10 @@ if render_rice; then
 else
   e2e_fail "pvbatch Tensor Glyph runs" "$(grep -v '^ *[0-9]* *0x' "$WORK/pv_rice.out" | tail -20)"
 fi
-e2e_finish
+e2e_finish || exit 1
+# Everything else passed, but one check could not run: SKIPPED, not a pass
+# (issue 23: a check that cannot run must not look like one that did).
+if [ "${RENDER_SKIPPED:-0}" = 1 ]; then
+  echo "skipped: the rendering check (install xvfb: scripts/install-deps.sh)"
+  exit 77
+fi
