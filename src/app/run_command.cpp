@@ -16,6 +16,7 @@
 
 #include "app/run_output.hpp"
 #include "app/stop_signal.hpp"
+#include "app/thermo_csv.hpp"
 #include "engine/soft_start.hpp"
 #include "engine/stability_monitor.hpp"
 #include "scenes/scene.hpp"
@@ -275,6 +276,14 @@ int run_command(const RunOptions& opt) {
   } catch (const OutputError& e) {
     output_failed(e);
   }
+  // thermo.csv as the run goes (rank 0): the restored rows of a restart,
+  // then one flushed line per sample; rewritten whole at the end.
+  ThermoCsvLive thermo_live;
+  std::vector<std::string> wall_names;
+  for (const Wall& w : sim.walls) wall_names.push_back(w.name);
+  if (rank == 0 && !thermo_live.open((out / "thermo.csv").string(), wall_names, scene->series))
+    std::cerr << "seeddem: warning: cannot write " << (out / "thermo.csv").string()
+              << " during the run (it is written at the end)" << std::endl;
   // Test hook for the failure path: SEEDDEM_FAULT=RANK:STEP throws on that
   // rank at that step, as a file error or a bad state would (tests/e2e).
   long long fault_step = -1;
@@ -400,6 +409,7 @@ int run_command(const RunOptions& opt) {
     const bool sampled = s % plan.thermo_every == 0 || last;
     if (sampled) {
       scene->sample();
+      if (rank == 0 && !scene->series.empty()) thermo_live.append(scene->series.back());
       // The energy ledger at the thermo samples only (it is ~7 reductions
       // and loops over particles and contacts): a warning, printed once.
       const std::string w = monitor.check_energy(sim);
@@ -461,11 +471,16 @@ int run_command(const RunOptions& opt) {
         last_print = now;
         const double el = std::chrono::duration<double>(now - t0).count();
         const double sps = (s - first_step + 1) / el;
+        // The state a DEM user watches (issue 25): kinetic energy, contacts
+        // and the largest overlap of the sample just taken.
+        const ThermoSample& now_t = scene->series.back();
         std::cout << "  t = " << std::fixed << std::setprecision(4) << sim.time() << " / "
                   << plan.duration << " s  step " << s << "/" << plan.steps << "  "
                   << std::scientific << std::setprecision(2) << sps << " steps/s  "
-                  << sps * nparticles << " particle-steps/s  ETA " << std::defaultfloat
-                  << human_time((plan.steps - s) / sps) << "\n"
+                  << sps * nparticles << " particle-steps/s  KE " << now_t.kinetic_energy
+                  << " J  contacts " << now_t.contacts << "  max overlap " << std::fixed
+                  << std::setprecision(2) << 100 * now_t.max_overlap_ratio << " %  ETA "
+                  << std::defaultfloat << human_time((plan.steps - s) / sps) << "\n"
                   << std::flush;
       }
     }
@@ -508,19 +523,9 @@ int run_command(const RunOptions& opt) {
     }
   };
   if (rank == 0) {
-    std::ostringstream csv;
-    csv << std::setprecision(10) << "time_s,kinetic_energy_J,contacts,max_overlap_ratio,"
-        << "mean_height_m";
-    for (const Wall& w : sim.walls)
-      csv << ",force_x_" << w.name << "_N,force_y_" << w.name << "_N,force_z_" << w.name << "_N";
-    csv << "\n";
-    for (const ThermoSample& t : scene->series) {
-      csv << t.time << "," << t.kinetic_energy << "," << t.contacts << "," << t.max_overlap_ratio
-          << "," << t.mean_height;
-      for (const Vec3& f : t.wall_force) csv << "," << f.x() << "," << f.y() << "," << f.z();
-      csv << "\n";
-    }
-    write_result(out / "thermo.csv", csv.str());
+    std::string csv = thermo_csv_header(wall_names);
+    for (const ThermoSample& t : scene->series) csv += thermo_csv_row(t);
+    write_result(out / "thermo.csv", csv);
 
     nlohmann::json j;
     j["scene"] = plan.name;

@@ -1,0 +1,46 @@
+#include "app/thermo_csv.hpp"
+
+#include <iomanip>
+#include <sstream>
+
+#include "scenes/scene.hpp"
+
+namespace seeddem {
+
+std::string thermo_csv_header(const std::vector<std::string>& wall_names) {
+  std::ostringstream o;
+  o << "time_s,kinetic_energy_J,contacts,max_overlap_ratio,mean_height_m";
+  for (const std::string& w : wall_names)
+    o << ",force_x_" << w << "_N,force_y_" << w << "_N,force_z_" << w << "_N";
+  o << "\n";
+  return o.str();
+}
+
+std::string thermo_csv_row(const ThermoSample& t) {
+  std::ostringstream o;
+  o << std::setprecision(10) << t.time << "," << t.kinetic_energy << "," << t.contacts << ","
+    << t.max_overlap_ratio << "," << t.mean_height;
+  for (const Vec3& f : t.wall_force) o << "," << f.x() << "," << f.y() << "," << f.z();
+  o << "\n";
+  return o.str();
+}
+
+bool ThermoCsvLive::open(const std::string& path, const std::vector<std::string>& wall_names,
+                         const std::vector<ThermoSample>& so_far) {
+  out_.open(path, std::ios::trunc);
+  if (!out_) return false;
+  out_ << thermo_csv_header(wall_names);
+  for (const ThermoSample& t : so_far) out_ << thermo_csv_row(t);
+  out_.flush();
+  if (!out_) out_.close();
+  return out_.is_open();
+}
+
+void ThermoCsvLive::append(const ThermoSample& t) {
+  if (!out_.is_open()) return;
+  out_ << thermo_csv_row(t);
+  out_.flush();
+  if (!out_) out_.close();
+}
+
+}  // namespace seeddem
