@@ -63,13 +63,15 @@ pkg_check_modules(HDF5P REQUIRED IMPORTED_TARGET hdf5-openmpi)
 find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOGeometry IOXML
              FiltersSources)
 
-execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} describe --always --dirty --tags
-                OUTPUT_VARIABLE SEEDDEM_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT SEEDDEM_GIT_DESCRIBE)
-  set(SEEDDEM_GIT_DESCRIBE "unknown")
-endif()
-configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/seeddem/version.hpp @ONLY)
+# generated/seeddem/version.hpp: written now and refreshed before every
+# build (cmake/write_version.cmake), so the git describe is the build's.
+set(_version_args -DSRC=${CMAKE_SOURCE_DIR} -DIN=${CMAKE_SOURCE_DIR}/cmake/version.hpp.in
+    -DOUT=${CMAKE_BINARY_DIR}/generated/seeddem/version.hpp -DPROJECT_VERSION=${PROJECT_VERSION})
+execute_process(COMMAND ${CMAKE_COMMAND} ${_version_args} -P ${CMAKE_SOURCE_DIR}/cmake/write_version.cmake)
+add_custom_target(seeddem_version
+                  COMMAND ${CMAKE_COMMAND} ${_version_args} -P ${CMAKE_SOURCE_DIR}/cmake/write_version.cmake
+                  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/seeddem/version.hpp
+                  COMMENT "git describe -> version.hpp")
 
 add_subdirectory(src)
 if(SEEDDEM_BUILD_BENCHMARKS)

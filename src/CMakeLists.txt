@@ -42,3 +42,4 @@ add_executable(seeddem ${APP_SRCS})
 target_link_libraries(seeddem PRIVATE seeddem_scenes seeddem_io seeddem_analysis
                       seeddem_engine CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(seeddem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_dependencies(seeddem seeddem_version)

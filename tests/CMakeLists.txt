@@ -22,6 +22,7 @@ if(MPI_SRCS)
   # The restart tests go through the run's own output layer (checkpoint
   # writing and restore_run), which lives with the application.
   target_sources(seeddem_mpi_tests PRIVATE ${CMAKE_SOURCE_DIR}/src/app/run_output.cpp)
+  add_dependencies(seeddem_mpi_tests seeddem_version)
   # PkgConfig::HDF5P: the ellipsoid restart test edits a checkpoint directly.
   target_link_libraries(seeddem_mpi_tests PRIVATE seeddem_scenes seeddem_io seeddem_engine
                         GTest::gtest PkgConfig::HDF5P)
