@@ -19,6 +19,7 @@
 #include "app/thermo_csv.hpp"
 #include "engine/soft_start.hpp"
 #include "engine/stability_monitor.hpp"
+#include "io/output_plan.hpp"
 #include "scenes/scene.hpp"
 #include "seeddem/version.hpp"
 
@@ -99,6 +100,27 @@ int check_command(const RunOptions& opt) {
       for (std::size_t i = 0; i < cost.parts.size(); ++i)
         std::cout << "    " << std::left << std::setw(18) << "insertion " + std::to_string(i) << " "
                   << cost.part_line(i) << "\n";
+    // What the run will write (output_plan.hpp): before a long run fills a disk.
+    double bodies = 0, subs = 0;
+    for (const BodyGroup& g : scene->plan.body_groups) {
+      bodies += static_cast<double>(g.bodies);
+      if (g.shape == measured::RateShape::multisphere)
+        subs += static_cast<double>(g.bodies) * g.spheres;
+    }
+    const OutputVolume vol =
+        estimate_output_volume(scene->plan.output, scene->plan.steps, bodies, subs);
+    auto mb = [](double b) {
+      std::ostringstream o;
+      o << std::setprecision(3) << b / 1e6 << " MB";
+      return o.str();
+    };
+    std::cout << "  " << std::left << std::setw(20) << "expected output"
+              << " about " << mb(vol.total()) << ": results.h5 " << mb(vol.results_bytes) << " ("
+              << vol.snapshots << " snapshots, before compression), VTK " << mb(vol.vtk_bytes)
+              << " (" << vol.vtk_frames << " frames), checkpoints " << mb(vol.checkpoint_bytes)
+              << " ("
+              << std::min<long long>(vol.checkpoints_written, scene->plan.output.checkpoints_kept)
+              << " kept of " << vol.checkpoints_written << ")\n";
   }
   return 0;
 }

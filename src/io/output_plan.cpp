@@ -61,4 +61,49 @@ OutputPlan parse_output_plan(const InputNode& root, double dt) {
   return plan;
 }
 
+namespace {
+// Writes of an every-N schedule over `steps` (the first and last step too).
+long long writes(long long every, long long steps) {
+  if (every <= 0) return steps > 0 ? 2 : 1;
+  return steps / every + 1 + (steps % every != 0 ? 1 : 0);
+}
+}  // namespace
+
+OutputVolume estimate_output_volume(const OutputPlan& plan, long long steps, double particles,
+                                    double sub_spheres) {
+  OutputVolume v;
+  // results.h5 snapshot per particle: position, velocity, angular velocity,
+  // force (3 doubles each), radius, id (8 B), material, rank (4 B).
+  constexpr double kSnapshotBytes = 4 * 24 + 8 + 8 + 4 + 4;
+  if (plan.hdf5) {
+    v.snapshots = writes(plan.snapshot_every, steps);
+    v.results_bytes = static_cast<double>(v.snapshots) * particles * kSnapshotBytes;
+  }
+  if (plan.vtk) {
+    // Inline base64 of zlib blocks: zlib's gain on the arrays about offsets
+    // base64's 4/3, so about the raw array bytes; + the sub-spheres' block
+    // (position, radius, velocity, material: 64 B) of clumps. Measured:
+    // inputs/demo.yaml (3000 spheres, 18 frames) 3.76 MB, 70 B a particle
+    // a frame against 72 B from this rule.
+    double raw = 24;  // the points: 3 doubles
+    for (const std::string& f : plan.vtk_fields)
+      raw += (f == "velocity" || f == "angular_velocity" || f == "force") ? 24
+             : (f == "rank" || f == "material")                           ? 4
+                                                                          : 8;
+    v.vtk_frames = writes(plan.vtk_every, steps);
+    v.vtk_bytes = static_cast<double>(v.vtk_frames) * (particles * raw + sub_spheres * 64);
+  }
+  // A checkpoint: ~0.5 MB of file and scene metadata + ~200 B a particle
+  // (state and contact history; measured: 481 kB for the 50-sphere test
+  // scene, 1.08 MB for inputs/demo.yaml's 3000 settled spheres); `keep`
+  // of them stay on disk.
+  // (checkpoints: not at step 0)
+  v.checkpoints_written = plan.checkpoint_every <= 0 ? 1
+                                                     : steps / plan.checkpoint_every +
+                                                           (steps % plan.checkpoint_every != 0);
+  const long long kept = std::min<long long>(v.checkpoints_written, plan.checkpoints_kept);
+  v.checkpoint_bytes = static_cast<double>(kept) * (particles * 200 + 5e5);
+  return v;
+}
+
 }  // namespace seeddem

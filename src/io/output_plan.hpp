@@ -37,4 +37,17 @@ inline const std::vector<std::string> kVtkFields{"id",       "radius",          
 // unknown keys) and derives the step counts from the time step dt (s).
 OutputPlan parse_output_plan(const InputNode& root, double dt);
 
+// What a run will write, for `seeddem check` (issue 25: a user should see a
+// 100 GB output before it fills the disk). Counts of writes follow the
+// plan (first and last step included); bytes per particle are the raw
+// sizes of what is written (snapshot datasets before compression: an upper
+// bound), times the measured overheads stated in output_plan.cpp.
+struct OutputVolume {
+  long long snapshots = 0, vtk_frames = 0, checkpoints_written = 0;
+  double results_bytes = 0, vtk_bytes = 0, checkpoint_bytes = 0;  // on disk at the end
+  double total() const { return results_bytes + vtk_bytes + checkpoint_bytes; }
+};
+OutputVolume estimate_output_volume(const OutputPlan& plan, long long steps, double particles,
+                                    double sub_spheres);
+
 }  // namespace seeddem

@@ -86,7 +86,9 @@ MotionLaw parse_motion(const InputNode& n) {
   return m;
 }
 
-Wall parse_wall(const InputNode& n, const MaterialTable& mats) {
+// `stl_note`: for a mesh wall, what `seeddem check` prints about its file
+// (triangles and bounding box, so an STL in mm instead of m shows).
+Wall parse_wall(const InputNode& n, const MaterialTable& mats, std::string* stl_note) {
   Wall w;
   w.name = n.string("name");
   const std::string mat = n.string("material");
@@ -141,6 +143,19 @@ Wall parse_wall(const InputNode& n, const MaterialTable& mats) {
     }
     for (std::size_t t = 0; t < soup.size(); ++t)
       w.facets.push_back(make_triangle(soup.a[t], soup.b[t], soup.c[t]));
+    if (stl_note) {
+      Vec3 lo = soup.a[0], hi = soup.a[0];
+      for (std::size_t t = 0; t < soup.size(); ++t)
+        for (const Vec3& v : {soup.a[t], soup.b[t], soup.c[t]}) {
+          lo = lo.cwiseMin(v);
+          hi = hi.cwiseMax(v);
+        }
+      const Vec3 ext = hi - lo;
+      *stl_note = file + ": " + std::to_string(soup.size()) + " triangles, x " + fmt(lo.x()) +
+                  ".." + fmt(hi.x()) + ", y " + fmt(lo.y()) + ".." + fmt(hi.y()) + ", z " +
+                  fmt(lo.z()) + ".." + fmt(hi.z()) + " m (scale " + fmt(scale) + "; extent " +
+                  fmt(ext.maxCoeff(), " m") + ")";
+    }
   }
   if (auto m = n.optional_child("motion")) w.motion = parse_motion(*m);
   for (const InputNode& r : n.optional_list("regions")) {
@@ -296,7 +311,12 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
 
   // Walls.
   std::vector<Wall> walls;
-  for (const InputNode& w : root.optional_list("walls")) walls.push_back(parse_wall(w, mats));
+  std::vector<std::pair<std::string, std::string>> stl_notes;
+  for (const InputNode& w : root.optional_list("walls")) {
+    std::string note;
+    walls.push_back(parse_wall(w, mats, &note));
+    if (!note.empty()) stl_notes.emplace_back("wall " + walls.back().name, note);
+  }
 
   // Insertions.
   Particles particles;
@@ -622,6 +642,7 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
       {"estimated memory", fmt(plan.estimated_memory / 1048576.0, " MiB") + " total"},
   };
   scene.plan.estimated_memory /= nranks;
+  for (auto& note : stl_notes) scene.derived.push_back(std::move(note));
 }
 
 }  // namespace seeddem

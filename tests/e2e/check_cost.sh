@@ -139,4 +139,22 @@ else
   e2e_fail "mixed shapes" "$(cat "$WORK/mixed.py" 2>/dev/null)" "$(cat "$out")"
 fi
 
+# --- the output volume and each STL's bounding box (issue 25) ---------------------
+# The tiny scene: 50 particles, 350 steps; snapshots every 0.05 s (default)
+# are first and last only (0.01 s run): 2 x 50 x 120 B; plus a mesh wall of
+# the plate STL at scale 0.001 (an STL in mm shows as a 0.1 mm plate).
+sed -e 's|^insertion:|  - name: plate\n    type: mesh\n    material: aluminium\n    file: '"$(cd "$SRC" && pwd)"'/tests/fuzz/corpus/stl/plate_ascii.stl\n    scale: 0.001\ninsertion:|' \
+  "$TINY" >"$WORK/stl.yaml"
+out=$WORK/stl.out
+"$SEEDDEM" check "$WORK/stl.yaml" >"$out" 2>&1
+if grep -qE '^  wall plate +.*plate_ascii.stl: 2 triangles, x -5e-05\.\.5e-05, y -5e-05\.\.5e-05, z 0\.\.0 m \(scale 0\.001; extent 0\.0001 m\)$' "$out"; then
+  e2e_pass "check prints the STL's triangles and bounding box: $(grep 'wall plate' "$out" | sed 's/^ *//')"
+else
+  e2e_fail "check: the STL's bounding box" "$(cat "$out")"
+fi
+if grep -qE '^  expected output +about [0-9.e+-]+ MB: results\.h5 0\.012 MB \(2 snapshots, before compression\), VTK [0-9.e+-]+ MB \(2 frames\), checkpoints [0-9.e+-]+ MB \(1 kept of 1\)$' "$out"; then
+  e2e_pass "check prints the output volume: $(grep 'expected output' "$out" | sed 's/^ *//')"
+else
+  e2e_fail "check: the expected output line" "$(grep 'expected output' "$out")"
+fi
 e2e_finish
