@@ -134,18 +134,11 @@ namespace {
 // run's results.h5 (issue 25). Returns the folder they went to, or "" if
 // there was none. Rank 0; throws std::filesystem::filesystem_error.
 std::string set_aside_earlier_run(const fs::path& out) {
-  static const char* const kOutputs[] = {"results.h5",
-                                         "results.h5.writing",
-                                         "results.h5.damaged",
-                                         "summary.json",
-                                         "thermo.csv",
-                                         "series.pvd",
-                                         "vtk",
-                                         "checkpoints",
-                                         "tray_signals.csv",
-                                         "tray_areas.csv",
-                                         "tray_meta.json",
-                                         "tray_table1.txt"};
+  static const char* const kOutputs[] = {
+      "results.h5",     "results.h5.writing", "results.h5.damaged", "results.xdmf",
+      "summary.json",   "thermo.csv",         "series.pvd",         "vtk",
+      "checkpoints",    "tray_signals.csv",   "tray_areas.csv",     "tray_meta.json",
+      "tray_table1.txt"};
   const bool earlier =
       fs::exists(out / "results.h5") || fs::exists(out / "summary.json") ||
       (fs::is_directory(out / "checkpoints") && !fs::is_empty(out / "checkpoints"));

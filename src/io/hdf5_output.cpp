@@ -674,6 +674,7 @@ ResultsFile::ResultsFile(MPI_Comm comm, std::string path, const RunInfo& info, i
   if (const char* f = std::getenv("SEEDDEM_FAULT"))
     if (std::sscanf(f, "kill-in-write:%lld", &kill_in_write_step_) != 1) kill_in_write_step_ = -1;
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported by OutputError
+  shaped_ = !info.shapes.empty();
   // A restart keeps the old file when no write of it was under way when the
   // run stopped, rank 0 can read it serially and it belongs to this scene.
   // HDF5 is not crash-safe: a file killed mid-write can open fine and then
@@ -731,10 +732,16 @@ ResultsFile::ResultsFile(MPI_Comm comm, std::string path, const RunInfo& info, i
       for (const std::string& n : names)
         if (n.rfind("step_", 0) == 0 && std::stoll(n.substr(5)) > resume_step)
           ck(H5Ldelete(snaps, n.c_str(), H5P_DEFAULT), "H5Ldelete " + n);
+        else if (n.rfind("step_", 0) == 0) {
+          // (names are iterated in order, so the index is in step order)
+          H5Handle g = open_group(snaps, n);
+          index_.push_back({n, read_attr_double(g, "time"), read_attr_ll(g, "particles")});
+        }
     }
     write_attr(file, "restarted_at_step", resume_step);
     write_attr(file, "ranks", static_cast<long long>(info.ranks));
     file.close("closing " + path_);
+    write_index();
   } else {
     H5Handle file = create_file(comm_, path_);
     write_run_attrs(file, info);
@@ -743,6 +750,7 @@ ResultsFile::ResultsFile(MPI_Comm comm, std::string path, const RunInfo& info, i
     // Shaped scenes only: a sphere scene's file has no /shapes.
     if (!info.shapes.empty()) write_shape_table(comm_, file, info.shapes, &cost_.bytes);
     file.close("closing " + path_);
+    write_index();  // (no snapshot yet: removes a stale results.xdmf)
   }
   cost_.seconds += seconds_since(t0);
 }
@@ -861,7 +869,26 @@ void ResultsFile::write_snapshot(const Simulation& sim) {
   g.close("closing snapshot group");
   snaps.close("closing /snapshots");
   file.close("closing " + path_);
+  const XdmfSnapshot entry{step_name(sim.step_count()), sim.time(), total};
+  if (!index_.empty() && index_.back().group == entry.group)
+    index_.back() = entry;
+  else
+    index_.push_back(entry);
+  write_index();
   cost_.seconds += seconds_since(t0);
+}
+
+void ResultsFile::write_index() const {
+  if (rank_ != 0) return;
+  const fs::path h5(path_);
+  fs::path xdmf = h5;
+  xdmf.replace_extension(".xdmf");
+  if (index_.empty()) {
+    std::error_code ec;
+    fs::remove(xdmf, ec);  // an earlier file's, now stale
+    return;
+  }
+  write_xdmf_index(xdmf.string(), h5.filename().string(), index_, shaped_);
 }
 
 void ResultsFile::write_series(const std::vector<SeriesTable>& tables) {

@@ -18,6 +18,7 @@
 #include "engine/simulation.hpp"
 #include "io/output_error.hpp"
 #include "io/series_table.hpp"
+#include "io/xdmf_index.hpp"
 
 namespace seeddem {
 
@@ -93,6 +94,11 @@ class ResultsFile {
   std::map<std::string, std::size_t> rows_written_;  // "table/column" -> rows on disk
   std::vector<double> send_, recv_;                  // snapshot scratch (kept between calls)
   OutputCost cost_;
+  // results.xdmf (io/xdmf_index.hpp): the snapshots in the file, rewritten
+  // by rank 0 after each snapshot so that ParaView opens the results.
+  std::vector<XdmfSnapshot> index_;
+  bool shaped_ = false;
+  void write_index() const;
 };
 
 // Reads every table under `group` of an HDF5 file written by ResultsFile

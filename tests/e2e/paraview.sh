@@ -120,6 +120,47 @@ if PYTHONPATH=$SITE timeout 300 pvbatch "$WORK/check.py" "$WORK/run/series.pvd" 
 else
   e2e_fail "pvbatch runs" "$(tail -20 "$WORK/pv.out")"
 fi
+# --- results.h5 directly: results.xdmf (issue 25) -------------------------------
+# ParaView's XDMF reader on the index gives every snapshot with its time,
+# and the last one's positions equal those h5py reads from results.h5.
+cat >"$WORK/xdmf.py" <<'EOF2'
+import sys
+import numpy as np
+from paraview.simple import XDMFReader, UpdatePipeline
+from paraview import servermanager as sm
+from vtkmodules.util.numpy_support import vtk_to_numpy
+r = XDMFReader(FileNames=[sys.argv[1]])
+times = list(r.TimestepValues)
+UpdatePipeline(time=times[-1], proxy=r)
+d = sm.Fetch(r)
+b = d if d.IsA("vtkDataSet") else d.GetBlock(0)
+pd = b.GetPointData()
+names = sorted(pd.GetArrayName(i) for i in range(pd.GetNumberOfArrays()))
+np.save(sys.argv[2], vtk_to_numpy(b.GetPoints().GetData()))
+print("xdmf times", len(times), "last %.6g" % times[-1], "points", b.GetNumberOfPoints(), "arrays", names)
+EOF2
+if PYTHONPATH=$SITE timeout 300 pvbatch "$WORK/xdmf.py" "$WORK/run/results.xdmf" "$WORK/xdmf_x.npy" \
+  >"$WORK/pv_xdmf.out" 2>&1 && line=$(grep '^xdmf times' "$WORK/pv_xdmf.out") &&
+  cmp=$($PY - "$WORK/run/results.h5" "$WORK/xdmf_x.npy" "$line" <<'EOF2'
+import sys, h5py, numpy as np
+with h5py.File(sys.argv[1], "r") as f:
+    snaps = sorted(f["snapshots"])
+    want = f["snapshots"][snaps[-1]]["position"][()]
+    t_last = f["snapshots"][snaps[-1]].attrs["time"]
+got = np.load(sys.argv[2])
+line = sys.argv[3]
+assert f"xdmf times {len(snaps)} " in line, f"{line}: want {len(snaps)} snapshots"
+assert f"last {t_last:.6g} " in line, f"{line}: want last time {t_last:.6g}"
+assert "points 50 " in line and "'velocity'" in line and "'radius'" in line, line
+assert np.array_equal(got, want), "positions differ from results.h5's"
+print(f"{len(snaps)} snapshots, last t = {t_last:.6g} s, positions identical to results.h5")
+EOF2
+); then
+  e2e_pass "pvbatch opens results.xdmf: $cmp"
+else
+  e2e_fail "pvbatch on results.xdmf" "${cmp:-}" "$(grep -v '^ *[0-9]* *0x' "$WORK/pv_xdmf.out" | tail -8)"
+fi
+
 # --- shaped particles: ellipsoids through Tensor Glyph -------------------------
 RICE=$SRC/inputs/rice_box_multisphere.yaml
 if ! timeout 300 mpirun -np 2 "$SEEDDEM" run "$RICE" --quiet --out "$WORK/rice" \
