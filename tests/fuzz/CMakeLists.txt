@@ -69,7 +69,8 @@ list(FILTER SCENE_SRCS EXCLUDE REGEX
 # in the main build: VTK and PETSc pull in the serial one).
 list(APPEND SCENE_SRCS ${SEEDDEM_ROOT}/src/io/input_tree.cpp
      ${SEEDDEM_ROOT}/src/io/output_plan.cpp ${SEEDDEM_ROOT}/src/io/stl_reader.cpp
-     ${SEEDDEM_ROOT}/src/io/hdf5_output.cpp ${SEEDDEM_ROOT}/src/io/output_error.cpp)
+     ${SEEDDEM_ROOT}/src/io/hdf5_output.cpp ${SEEDDEM_ROOT}/src/io/output_error.cpp
+     ${SEEDDEM_ROOT}/src/io/xdmf_index.cpp)
 
 add_executable(fuzz_scene fuzz_scene.cpp ${SCENE_SRCS})
 target_link_libraries(fuzz_scene PRIVATE PkgConfig::HDF5P MPI::MPI_CXX Eigen3::Eigen yaml-cpp PkgConfig::PETSC
