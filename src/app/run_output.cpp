@@ -98,6 +98,9 @@ RunState restore_run(Scene& scene, const RunInfo& info, const std::string& check
     const SeriesColumn* height = column(*t, "mean_height");
     const SeriesColumn* wf = column(*t, "wall_force");
     const SeriesColumn* imbalance = column(*t, "load_imbalance");
+    // (absent from checkpoints written before they were recorded: zeros)
+    const SeriesColumn* wt = column(*t, "wall_torque");
+    const SeriesColumn* wp = column(*t, "wall_power");
     if (!time || !ke || !contacts || !overlap || !height || !wf)
       throw InputError("cannot restart from " + checkpoint + ": its thermo series is incomplete");
     const std::size_t nw = sim.walls.size();
@@ -109,9 +112,15 @@ RunState restore_run(Scene& scene, const RunInfo& info, const std::string& check
       s.max_overlap_ratio = overlap->values[r];
       s.mean_height = height->values[r];
       s.load_imbalance = imbalance ? imbalance->values[r] : 1.0;
-      for (std::size_t w = 0; w < nw; ++w)
+      for (std::size_t w = 0; w < nw; ++w) {
         s.wall_force.emplace_back(wf->values[3 * (r * nw + w)], wf->values[3 * (r * nw + w) + 1],
                                   wf->values[3 * (r * nw + w) + 2]);
+        s.wall_torque.push_back(wt ? Vec3(wt->values[3 * (r * nw + w)],
+                                          wt->values[3 * (r * nw + w) + 1],
+                                          wt->values[3 * (r * nw + w) + 2])
+                                   : Vec3::Zero());
+        s.wall_power.push_back(wp ? wp->values[r * nw + w] : 0.0);
+      }
       scene.series.push_back(std::move(s));
     }
   }
@@ -199,7 +208,8 @@ std::vector<SeriesTable> RunOutput::tables() const {
   SeriesColumn time{"time", "s", 1, {}}, ke{"kinetic_energy", "J", 1, {}},
       contacts{"contacts", "-", 1, {}}, overlap{"max_overlap_ratio", "-", 1, {}},
       height{"mean_height", "m", 1, {}}, imbalance{"load_imbalance", "-", 1, {}},
-      wf{"wall_force", "N", 3 * nw, {}};
+      wf{"wall_force", "N", 3 * nw, {}}, wt{"wall_torque", "N m", 3 * nw, {}},
+      wp{"wall_power", "W", nw, {}};
   for (const ThermoSample& s : scene_.series) {
     time.values.push_back(s.time);
     ke.values.push_back(s.kinetic_energy);
@@ -209,11 +219,16 @@ std::vector<SeriesTable> RunOutput::tables() const {
     imbalance.values.push_back(s.load_imbalance);
     for (const Vec3& f : s.wall_force)
       for (int c = 0; c < 3; ++c) wf.values.push_back(f[c]);
+    for (const Vec3& m : s.wall_torque)
+      for (int c = 0; c < 3; ++c) wt.values.push_back(m[c]);
+    for (double p : s.wall_power) wp.values.push_back(p);
   }
   const std::size_t rows = time.values.size();
   thermo.columns = {time, ke, contacts, overlap, height, imbalance};
   if (nw > 0) {
     thermo.columns.push_back(wf);
+    thermo.columns.push_back(wt);
+    thermo.columns.push_back(wp);
     // The pose rows are recorded with the samples; cut to the sample count
     // so every column of the table has the same length.
     auto cut = [&](const std::vector<double>& v, std::size_t width) {

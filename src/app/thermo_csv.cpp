@@ -12,6 +12,9 @@ std::string thermo_csv_header(const std::vector<std::string>& wall_names) {
   o << "time_s,kinetic_energy_J,contacts,max_overlap_ratio,mean_height_m";
   for (const std::string& w : wall_names)
     o << ",force_x_" << w << "_N,force_y_" << w << "_N,force_z_" << w << "_N";
+  for (const std::string& w : wall_names)
+    o << ",torque_x_" << w << "_Nm,torque_y_" << w << "_Nm,torque_z_" << w << "_Nm,power_" << w
+      << "_W";
   o << "\n";
   return o.str();
 }
@@ -21,6 +24,9 @@ std::string thermo_csv_row(const ThermoSample& t) {
   o << std::setprecision(10) << t.time << "," << t.kinetic_energy << "," << t.contacts << ","
     << t.max_overlap_ratio << "," << t.mean_height;
   for (const Vec3& f : t.wall_force) o << "," << f.x() << "," << f.y() << "," << f.z();
+  for (std::size_t w = 0; w < t.wall_torque.size(); ++w)
+    o << "," << t.wall_torque[w].x() << "," << t.wall_torque[w].y() << "," << t.wall_torque[w].z()
+      << "," << (w < t.wall_power.size() ? t.wall_power[w] : 0.0);
   o << "\n";
   return o.str();
 }

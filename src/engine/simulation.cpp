@@ -79,6 +79,7 @@ void Simulation::setup() {
     region_force_[w].assign(walls[w].regions.size(), Vec3::Zero());
   wall_force_.assign(walls.size(), Vec3::Zero());
   wall_torque_.assign(walls.size(), Vec3::Zero());
+  wall_power_each_.assign(walls.size(), 0.0);
 
   const bool resumed = restored_;
   rebuild();
@@ -645,6 +646,7 @@ void Simulation::pair_forces() {
 void Simulation::wall_forces_compute() {
   for (auto& f : wall_force_) f.setZero();
   for (auto& t : wall_torque_) t.setZero();
+  std::fill(wall_power_each_.begin(), wall_power_each_.end(), 0.0);
   translating_.resize(walls.size());
   for (std::size_t w = 0; w < walls.size(); ++w)
     translating_[w] = walls[w].pose.R == Mat3::Identity() && walls[w].pose.omega.isZero(0.0);
@@ -699,9 +701,16 @@ void Simulation::wall_forces_compute() {
       const PairCoefficients& coef = materials_.coeff(p.material[i], wall.material);
       const ContactResult res = hertz_mindlin(coef, g, dt, c.xi, rolling, &c.roll);
       contact_power_.add(res);
-      wall_power_ += res.force.dot(v_wall);
+      // (the ledger's sum in the same order as before the per-wall powers)
+      const double push = res.force.dot(v_wall);
+      wall_power_ += push;
+      wall_power_each_[w] += push;
       // A turning wall's work through the relative rolling models' torque.
-      if (rolling != RollingModel::none) wall_power_ -= res.rolling_torque_b.dot(wall.pose.omega);
+      if (rolling != RollingModel::none) {
+        const double turn = res.rolling_torque_b.dot(wall.pose.omega);
+        wall_power_ -= turn;
+        wall_power_each_[w] -= turn;
+      }
       p.f[i] += res.force;
       // Without rolling resistance its torque is +0, which never changes a
       // torque sum (they start at +0): not added (sphere_pair.hpp).
@@ -711,6 +720,7 @@ void Simulation::wall_forces_compute() {
         p.torque[i] += -arm * g.normal.cross(res.tangential) + res.rolling_torque;
       wall_force_[w] -= res.force;
       wall_torque_[w] -= (point - wall.pose.ref).cross(res.force);
+      if (rolling != RollingModel::none) wall_torque_[w] += res.rolling_torque_b;
       if (!wall.regions.empty()) {
         const Vec3 pb = translating ? Vec3(point - wall.pose.c) : wall.pose.to_body(point);
         for (std::size_t q = 0; q < wall.regions.size(); ++q) {
@@ -798,10 +808,14 @@ void Simulation::wall_forces_compute() {
         p.f[i] += res.force;
         p.torque[i] += arm.cross(res.force) + res.rolling_torque;
         contact_power_.add(res);
-        wall_power_ += res.force.dot(wall.pose.velocity_at(point));
-        wall_power_ -= res.rolling_torque_b.dot(wall.pose.omega);
+        const double push = res.force.dot(wall.pose.velocity_at(point)),
+                     turn = res.rolling_torque_b.dot(wall.pose.omega);
+        wall_power_ += push;
+        wall_power_ -= turn;
+        wall_power_each_[w] += push - turn;
         wall_force_[w] -= res.force;
         wall_torque_[w] -= (point - wall.pose.ref).cross(res.force);
+        wall_torque_[w] += res.rolling_torque_b;
         for (std::size_t q = 0; q < wall.regions.size(); ++q) {
           const WallRegion& reg = wall.regions[q];
           if ((hit.contact_body.array() >= reg.lo.array()).all() &&
@@ -980,6 +994,19 @@ std::vector<Vec3> Simulation::wall_forces() const {
   std::vector<Vec3> out(walls.size());
   for (std::size_t w = 0; w < walls.size(); ++w)
     for (int d = 0; d < 3; ++d) out[w][d] = decomp_->sum(wall_force_[w][d]);
+  return out;
+}
+
+std::vector<Vec3> Simulation::wall_torques() const {
+  std::vector<Vec3> out(walls.size());
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    for (int d = 0; d < 3; ++d) out[w][d] = decomp_->sum(wall_torque_[w][d]);
+  return out;
+}
+
+std::vector<double> Simulation::wall_powers() const {
+  std::vector<double> out(walls.size());
+  for (std::size_t w = 0; w < walls.size(); ++w) out[w] = decomp_->sum(wall_power_each_[w]);
   return out;
 }
 

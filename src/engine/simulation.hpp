@@ -148,6 +148,12 @@ class Simulation {
   // on each named region, summed over ranks (all ranks get the sums).
   std::vector<Vec3> wall_forces() const;
   std::vector<Vec3> region_forces(int wall) const;
+  // The particles' torque on each wall about its reference point
+  // (pose.ref: a rotating wall's centre), rolling-resistance torques
+  // included, and the power each wall delivers to the particles (the
+  // drive power of a moving wall), of the last step; summed over ranks.
+  std::vector<Vec3> wall_torques() const;
+  std::vector<double> wall_powers() const;
   // Local (this rank's) accumulators, for code that reduces itself.
   const std::vector<Vec3>& local_wall_forces() const { return wall_force_; }
   const std::vector<Vec3>& local_region_forces(int wall) const { return region_force_[wall]; }
@@ -231,6 +237,7 @@ class Simulation {
   std::vector<Vec3> x_at_build_;
   std::vector<Pose> wall_pose_at_build_;
   std::vector<Vec3> wall_force_, wall_torque_;
+  std::vector<double> wall_power_each_;
   std::vector<std::vector<Vec3>> region_force_;
   std::vector<int> region_offset_;
   // Scratch for the mesh edge filter (kept to avoid allocation per step).

@@ -105,6 +105,8 @@ void Scene::sample() {
   const long long n = s.global_count();
   t.mean_height = n > 0 ? s.decomposition().sum(z) / n : 0.0;
   t.wall_force = s.wall_forces();
+  t.wall_torque = s.wall_torques();
+  t.wall_power = s.wall_powers();
   t.load_imbalance = s.decomposition().imbalance(s.particles);
   if (plan.settled_at >= 0 && settled_height_ < 0 && t.time >= plan.settled_at - 0.5 * plan.dt)
     settled_height_ = t.mean_height;

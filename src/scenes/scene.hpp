@@ -51,6 +51,8 @@ struct ThermoSample {
   double mean_height;     // mean centre z (m)
   double load_imbalance;  // max/mean owned particles over ranks
   std::vector<Vec3> wall_force;
+  std::vector<Vec3> wall_torque;   // about each wall's reference point (N m)
+  std::vector<double> wall_power;  // delivered by each wall to the particles (W)
 };
 
 class Scene {
