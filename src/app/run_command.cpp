@@ -18,6 +18,7 @@
 #include "app/stop_signal.hpp"
 #include "engine/soft_start.hpp"
 #include "engine/stability_monitor.hpp"
+#include "io/restart_identity.hpp"
 #include "scenes/scene.hpp"
 #include "seeddem/version.hpp"
 
@@ -33,10 +34,17 @@ int rank_of(MPI_Comm c) {
 }
 
 // Every rank parses the same input, so every rank reaches the same verdict;
-// only rank 0 prints it.
+// only rank 0 prints it. `overrides`: the --set arguments in effect (a
+// restart without --set: the checkpoint's).
+std::unique_ptr<Scene> load_scene(const RunOptions& opt, const std::vector<std::string>& overrides,
+                                  MPI_Comm comm, int& exit_code);
 std::unique_ptr<Scene> load_scene(const RunOptions& opt, MPI_Comm comm, int& exit_code) {
+  return load_scene(opt, opt.overrides, comm, exit_code);
+}
+std::unique_ptr<Scene> load_scene(const RunOptions& opt, const std::vector<std::string>& overrides,
+                                  MPI_Comm comm, int& exit_code) {
   try {
-    const InputNode root = InputNode::load(opt.scene_file, opt.overrides);
+    const InputNode root = InputNode::load(opt.scene_file, overrides);
     return build_scene(root, comm);
   } catch (const InputError& e) {
     if (rank_of(comm) == 0) std::cerr << "seeddem: error: " << e.what() << "\n";
@@ -151,7 +159,31 @@ int run_command(const RunOptions& opt) {
   int nranks = 1;
   MPI_Comm_size(comm, &nranks);
   int code = 0;
-  auto scene = load_scene(opt, comm, code);
+  // A restart: the checkpoint is found and validated before anything is
+  // built from it (issue 23), and its --set overrides are those of the run
+  // unless the command gives its own.
+  std::string checkpoint;
+  CheckpointHeader header;
+  std::vector<std::string> overrides = opt.overrides;
+  if (!opt.restart.empty()) {
+    try {  // every rank resolves the same files; rank 0 validates for all
+      checkpoint = resolve_restart(opt.restart);
+      validate_checkpoint(comm, checkpoint);
+      header = read_checkpoint_header(comm, checkpoint);
+    } catch (const std::runtime_error& e) {  // OutputError, CheckpointInvalid
+      if (rank == 0) std::cerr << "seeddem: error: " << e.what() << "\n";
+      return 2;
+    }
+    if (opt.overrides.empty() && !header.overrides.empty()) {
+      overrides = header.overrides;
+      if (rank == 0) {
+        std::cerr << "seeddem: note: applying the --set overrides of the checkpoint's run:";
+        for (const std::string& o : overrides) std::cerr << " --set " << shell_quote(o);
+        std::cerr << "\n";
+      }
+    }
+  }
+  auto scene = load_scene(opt, overrides, comm, code);
   if (!scene) return code;
 
   // The output folder must be writable before any work starts.
@@ -195,15 +227,50 @@ int run_command(const RunOptions& opt) {
   }
 
   Simulation& sim = *scene->sim;
-  const RunInfo info = make_run_info(*scene, opt.scene_file, opt.overrides);
+  const RunInfo info = make_run_info(*scene, opt.scene_file, overrides);
   RunState resumed;
-  std::string checkpoint;
-  if (!opt.restart.empty()) {
-    // Every rank resolves and checks the same files, so all agree.
+  if (!checkpoint.empty()) {
+    // Every rank compares the same header with the same input: all agree.
+    const RestartComparison cmp = compare_with_checkpoint(header, info);
+    auto list = [](const std::vector<std::string>& v) {
+      std::string s;
+      for (const std::string& d : v) s += "\n  " + d;
+      return s;
+    };
+    if (!cmp.refused.empty()) {
+      if (rank == 0)
+        std::cerr << "seeddem: error: cannot restart from " << checkpoint
+                  << ": it does not match the input (not even with --restart-anyway):"
+                  << list(cmp.refused) << list(cmp.changed) << "\n";
+      return 2;
+    }
+    if (!cmp.changed.empty() && !opt.restart_anyway) {
+      if (rank == 0)
+        std::cerr << "seeddem: error: cannot restart from " << checkpoint
+                  << ": it was written by another scene or other --set overrides:"
+                  << list(cmp.changed)
+                  << "\n  (run the scene and overrides of the checkpoint's run, or add "
+                     "--restart-anyway to continue it with these changes)\n";
+      return 2;
+    }
+    if (rank == 0) {
+      if (!cmp.changed.empty())
+        std::cerr << "seeddem: warning: --restart-anyway: continuing " << checkpoint
+                  << " with another scene or other overrides:" << list(cmp.changed) << "\n";
+      if (!cmp.allowed.empty() && !opt.quiet)
+        std::cout << "  changed since the checkpoint's run:" << list(cmp.allowed) << "\n";
+    }
+    // A failure on some ranks only (e.g. a scene's state kept on rank 0) is
+    // everyone's: no rank goes on into setup() alone.
+    std::string error;
     try {
-      checkpoint = resolve_restart(opt.restart);
       resumed = restore_run(*scene, info, checkpoint);
-    } catch (const std::runtime_error& e) {  // InputError, OutputError
+    } catch (const std::runtime_error& e) {  // InputError, OutputError, a scene's state
+      error = *e.what() ? e.what() : "cannot restart from " + checkpoint;
+    }
+    try {
+      throw_if_any_failed(comm, error);
+    } catch (const OutputError& e) {
       if (rank == 0) std::cerr << "seeddem: error: " << e.what() << "\n";
       return 2;
     }
@@ -223,8 +290,12 @@ int run_command(const RunOptions& opt) {
               << " steps\n  decomposition: " << sim.decomposition().describe() << "\n";
 
   if (rank == 0 && !opt.quiet && !checkpoint.empty())
-    std::cout << "  continuing from " << checkpoint << " at step " << sim.step_count()
-              << ", t = " << sim.time() << " s\n";
+    std::cout << "  continuing from " << checkpoint
+              << (checkpoint == opt.restart ? std::string()
+                  : opt.restart.find(':') != std::string::npos && !fs::exists(opt.restart)
+                      ? " (the checkpoint of that step in " + opt.restart + ")"
+                      : " (the newest complete checkpoint of " + opt.restart + ")")
+              << " at step " << sim.step_count() << ", t = " << sim.time() << " s\n";
 
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
@@ -408,7 +479,7 @@ int run_command(const RunOptions& opt) {
         // The command that continues this run: the same input and --set
         // overrides (issue 25: they were dropped), quoted for the shell.
         std::string cont = "seeddem run " + shell_quote(opt.scene_file);
-        for (const std::string& o : opt.overrides) cont += " --set " + shell_quote(o);
+        for (const std::string& o : overrides) cont += " --set " + shell_quote(o);
         cont += " --out " + shell_quote(out.string()) + " --restart " + shell_quote(out.string());
         std::cerr << "  final checkpoint: " << output->last_checkpoint() << " (written in "
                   << std::setprecision(3) << stop_checkpoint_seconds << " s)"
@@ -486,7 +557,7 @@ int run_command(const RunOptions& opt) {
     j["scene"] = plan.name;
     j["scene_type"] = plan.type;
     j["input_file"] = opt.scene_file;
-    j["overrides"] = opt.overrides;
+    j["overrides"] = overrides;
     j["code_version"] = kVersion;
     j["git"] = kGitDescribe;
     j["metrics"] = metrics;

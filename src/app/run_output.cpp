@@ -70,6 +70,9 @@ RunInfo make_run_info(Scene& scene, const std::string& input_file,
   info.particles = scene.sim->global_count();
   info.dt = scene.plan.dt;
   info.shapes = scene.sim->shapes;
+  info.gravity = scene.sim->config().gravity;
+  info.domain_lo = scene.sim->config().domain.lo;
+  info.domain_hi = scene.sim->config().domain.hi;
   for (const Wall& w : scene.sim->walls) {
     info.wall_names.push_back(w.name);
     for (const WallRegion& r : w.regions) info.region_names.push_back(w.name + "/" + r.name);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -159,6 +160,26 @@ void write_attr(hid_t loc, const char* name, double v) {
 void write_attr(hid_t loc, const char* name, long long v) {
   write_attr_raw(loc, name, H5T_NATIVE_LLONG, &v);
 }
+void write_attr(hid_t loc, const char* name, const std::vector<double>& v) {
+  if (H5Aexists(loc, name) > 0) ck(H5Adelete(loc, name), std::string("H5Adelete ") + name);
+  const hsize_t n = v.size();
+  H5Handle space{ck_id(H5Screate_simple(1, &n, nullptr), "H5Screate_simple"), H5Sclose};
+  H5Handle attr{ck_id(H5Acreate2(loc, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT),
+                      std::string("cannot create attribute ") + name),
+                H5Aclose};
+  ck(H5Awrite(attr, H5T_NATIVE_DOUBLE, v.data()), std::string("cannot write attribute ") + name);
+}
+std::vector<double> read_attr_doubles(hid_t loc, const char* name, std::size_t n) {
+  H5Handle attr{ck_id(H5Aopen(loc, name, H5P_DEFAULT), std::string("no attribute ") + name),
+                H5Aclose};
+  H5Handle space{ck_id(H5Aget_space(attr), "H5Aget_space"), H5Sclose};
+  if (H5Sget_simple_extent_npoints(space) != static_cast<hssize_t>(n))
+    throw OutputError(std::string("attribute ") + name + " has not " + std::to_string(n) +
+                      " values");
+  std::vector<double> v(n);
+  ck(H5Aread(attr, H5T_NATIVE_DOUBLE, v.data()), std::string("cannot read attribute ") + name);
+  return v;
+}
 void write_attr(hid_t loc, const char* name, const std::string& v) {
   // Fixed-length string (variable-length data are not writable in parallel).
   H5Handle type{ck_id(H5Tcopy(H5T_C_S1), "H5Tcopy"), H5Tclose};
@@ -186,6 +207,15 @@ std::string read_attr_string(hid_t loc, const char* name) {
   H5Handle attr{ck_id(H5Aopen(loc, name, H5P_DEFAULT), std::string("no attribute ") + name),
                 H5Aclose};
   H5Handle type{ck_id(H5Aget_type(attr), "H5Aget_type"), H5Tclose};
+  if (H5Tis_variable_str(type) > 0) {  // e.g. written by h5py
+    H5Handle mem{ck_id(H5Tcopy(H5T_C_S1), "H5Tcopy"), H5Tclose};
+    ck(H5Tset_size(mem, H5T_VARIABLE), "H5Tset_size");
+    char* s = nullptr;
+    ck(H5Aread(attr, mem, &s), std::string("cannot read attribute ") + name);
+    std::string v = s ? s : "";
+    H5free_memory(s);
+    return v;
+  }
   const std::size_t size = H5Tget_size(type);
   if (size == 0) h5_fail(std::string("H5Tget_size ") + name);
   std::string v(size, '\0');
@@ -903,6 +933,14 @@ void write_checkpoint(MPI_Comm comm, const std::string& path, const Simulation& 
     write_attr(file, "time", sim.time());
     write_attr(file, "particles", total);
     write_attr(file, "inserted_particles", info.particles);
+    {  // the built scene's gravity and domain (issue 23: compared on restart)
+      const SimulationConfig& cfg = sim.config();
+      write_attr(file, "gravity",
+                 std::vector<double>{cfg.gravity.x(), cfg.gravity.y(), cfg.gravity.z()});
+      write_attr(file, "domain",
+                 std::vector<double>{cfg.domain.lo.x(), cfg.domain.lo.y(), cfg.domain.lo.z(),
+                                     cfg.domain.hi.x(), cfg.domain.hi.y(), cfg.domain.hi.z()});
+    }
 
     {  // materials of the input (restart compatibility)
       H5Handle g = create_group(file, "materials");
@@ -1090,6 +1128,21 @@ CheckpointHeader read_checkpoint_header(MPI_Comm comm, const std::string& path) 
   h.particles = read_attr_ll(file, "particles");
   h.inserted = read_attr_ll(file, "inserted_particles");
   h.ranks = static_cast<int>(read_attr_ll(file, "ranks"));
+  h.input_scene = read_attr_string(file, "input_scene");
+  h.overrides = split_lines(read_attr_string(file, "input_overrides"));
+  h.wall_names = split_lines(read_attr_string(file, "wall_names"));
+  h.region_names = split_lines(read_attr_string(file, "region_names"));
+  if (H5Aexists(file, "gravity") > 0) {
+    const std::vector<double> g = read_attr_doubles(file, "gravity", 3);
+    h.has_gravity = true;
+    h.gravity = Vec3(g[0], g[1], g[2]);
+  }
+  if (H5Aexists(file, "domain") > 0) {
+    const std::vector<double> d = read_attr_doubles(file, "domain", 6);
+    h.has_domain = true;
+    h.domain_lo = Vec3(d[0], d[1], d[2]);
+    h.domain_hi = Vec3(d[3], d[4], d[5]);
+  }
   H5Handle g = open_group(file, "materials");
   const std::vector<std::string> names = split_lines(read_attr_string(g, "names"));
   std::vector<double> density, modulus, poisson;
@@ -1103,13 +1156,21 @@ CheckpointHeader read_checkpoint_header(MPI_Comm comm, const std::string& path) 
 }
 
 std::string checkpoint_incompatibility(const CheckpointHeader& h, const RunInfo& info) {
-  std::ostringstream o;
-  auto diff = [&](const std::string& s) { o << (o.tellp() > 0 ? "; " : "") << s; };
+  std::string o;
+  for (const std::string& d : checkpoint_incompatibilities(h, info))
+    o += (o.empty() ? "" : "; ") + d;
+  return o;
+}
+
+std::vector<std::string> checkpoint_incompatibilities(const CheckpointHeader& h,
+                                                      const RunInfo& info) {
+  std::vector<std::string> o;
+  auto diff = [&](const std::string& s) { o.push_back(s); };
   if (h.layout != kCheckpointLayout) {
     diff("checkpoint layout " + std::to_string(h.layout) + " (written by seeddem " +
          h.code_version + ") but this seeddem " + info.code_version + " reads layout " +
          std::to_string(kCheckpointLayout));
-    return o.str();
+    return o;
   }
   if (h.scene_type != info.scene_type)
     diff("scene type '" + h.scene_type + "' in the checkpoint, '" + info.scene_type +
@@ -1145,7 +1206,7 @@ std::string checkpoint_incompatibility(const CheckpointHeader& h, const RunInfo&
     m << "time step " << h.dt << " s in the checkpoint, " << info.dt << " s in the input";
     diff(m.str());
   }
-  return o.str();
+  return o;
 }
 
 RunState read_checkpoint(MPI_Comm comm, const std::string& path, Simulation& sim) {
@@ -1282,50 +1343,69 @@ RunState read_checkpoint(MPI_Comm comm, const std::string& path, Simulation& sim
 }
 
 std::string resolve_restart(const std::string& spec) {
+  // A step number: digits only, within 64 bits (std::from_chars: no
+  // exception, unlike std::stoll, for "99999999999999999999").
+  auto parse_step = [](const std::string& digits, long long& out) {
+    if (digits.empty() || !std::all_of(digits.begin(), digits.end(), ::isdigit)) return false;
+    const auto r = std::from_chars(digits.data(), digits.data() + digits.size(), out);
+    return r.ec == std::errc() && r.ptr == digits.data() + digits.size();
+  };
   std::string path = spec;
   long long step = -1;
   const auto colon = spec.rfind(':');
   if (colon != std::string::npos && !fs::exists(spec)) {
     const std::string tail = spec.substr(colon + 1);
-    if (tail.empty() || !std::all_of(tail.begin(), tail.end(), ::isdigit))
-      throw OutputError("--restart " + spec + ": expected PATH or PATH:STEP");
+    if (!parse_step(tail, step))
+      throw OutputError("--restart " + spec + ": '" + tail +
+                        "' is not a step number (expected PATH or PATH:STEP with STEP a "
+                        "non-negative integer below 2^63)");
     path = spec.substr(0, colon);
-    step = std::stoll(tail);
   }
+  while (path.size() > 1 && path.back() == '/') path.pop_back();
   const fs::path fp(path);
+  const bool is_results = fp.filename() == "results.h5";
   // RESULTS.h5 names its folder: it may be missing (e.g. set aside after a
   // kill) while the checkpoints next to it are fine.
-  if (!fs::exists(fp) && !fs::is_directory(fp.parent_path() / "checkpoints"))
+  if (!fs::exists(fp) && !(is_results && fs::is_directory(fp.parent_path() / "checkpoints")))
     throw OutputError("--restart: " + path + " does not exist");
-  if (fs::is_regular_file(fp) && fp.filename().string().rfind("checkpoint_", 0) == 0) {
+  if (!fs::is_directory(fp) && !is_results) {
+    // A file the user names is the checkpoint to continue (validated next),
+    // never a stand-in for the newest one next to it (issue 23).
     if (step >= 0)
-      throw OutputError("--restart " + spec + ": give STEP with results.h5 or a folder");
+      throw OutputError("--restart " + spec +
+                        ": STEP goes with results.h5 or an output folder, not with a checkpoint "
+                        "file");
+    if (!fs::is_regular_file(fp))
+      throw OutputError("--restart: " + path + " is neither a checkpoint file nor a folder");
     return path;
   }
-  const fs::path dir = (fs::is_directory(fp) ? fp : fp.parent_path()) / "checkpoints";
+  // An output folder (or its checkpoints/ folder itself) or its results.h5:
+  // the newest complete checkpoint in its checkpoints/ folder, or STEP's.
+  const fs::path dir = fs::is_directory(fp) && fp.filename() == "checkpoints"
+                           ? fp
+                           : (fs::is_directory(fp) ? fp : fp.parent_path()) / "checkpoints";
+  if (!fs::is_directory(dir))
+    throw OutputError("--restart " + spec + ": no complete checkpoint in " + dir.string() +
+                      " (no such folder; give an output folder, its results.h5, or a "
+                      "checkpoint file)");
   long long best = -1;
   std::string best_path;
   std::error_code ec;
+  std::string have;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
     // checkpoint_<step>.h5 only: a .tmp is an unfinished write.
     if (name.rfind("checkpoint_", 0) != 0 || e.path().extension() != ".h5") continue;
-    const std::string digits = name.substr(11, name.size() - 11 - 3);
-    if (digits.empty() || !std::all_of(digits.begin(), digits.end(), ::isdigit)) continue;
-    const long long s = std::stoll(digits);
+    have += " " + name;
+    long long s = -1;
+    if (!parse_step(name.substr(11, name.size() - 11 - 3), s)) continue;
     if ((step < 0 && s > best) || s == step) best = s, best_path = e.path().string();
   }
-  if (best_path.empty()) {
-    std::string have;
-    for (const auto& e : fs::directory_iterator(dir, ec)) {
-      const std::string name = e.path().filename().string();
-      if (name.rfind("checkpoint_", 0) == 0 && e.path().extension() == ".h5") have += " " + name;
-    }
+  if (best_path.empty())
     throw OutputError("--restart " + spec + ": " +
                       (step >= 0 ? "no checkpoint of step " + std::to_string(step)
                                  : std::string("no complete checkpoint")) +
                       " in " + dir.string() + (have.empty() ? "" : " (have:" + have + ")"));
-  }
   return best_path;
 }
 

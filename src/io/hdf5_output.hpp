@@ -16,6 +16,7 @@
 
 #include "core/material.hpp"
 #include "engine/simulation.hpp"
+#include "io/checkpoint_validation.hpp"
 #include "io/output_error.hpp"
 #include "io/series_table.hpp"
 
@@ -37,6 +38,9 @@ struct RunInfo {
   // Non-spherical shapes of the scene (empty for spheres): written once per
   // results.h5 and into every checkpoint (/shapes), and compared on restart.
   ShapeTable shapes;
+  // The built scene's gravity and domain (compared on restart; the
+  // checkpoint takes them from the Simulation's configuration).
+  Vec3 gravity = Vec3::Zero(), domain_lo = Vec3::Zero(), domain_hi = Vec3::Zero();
 };
 
 // Byte and time counters for the cost report.
@@ -103,8 +107,8 @@ std::vector<SeriesTable> read_result_tables(const std::string& path, const std::
 
 // ---- checkpoints -----------------------------------------------------------
 
-// The checkpoint layout; a checkpoint with another layout is refused.
-inline constexpr int kCheckpointLayout = 1;
+// The checkpoint layout (kCheckpointLayout) and the validation of a
+// checkpoint before any of it is read: io/checkpoint_validation.hpp.
 
 // Everything a run needs beyond the Simulation to continue.
 struct RunState {
@@ -123,6 +127,13 @@ struct CheckpointHeader {
   int ranks = 0;
   std::vector<Material> materials;
   ShapeTable shapes;  // /shapes of the checkpoint (empty: a sphere checkpoint)
+  // The run that wrote it: its scene file text and --set overrides, its
+  // walls and "wall/region" names (issue 23: compared on restart).
+  std::string input_scene;
+  std::vector<std::string> overrides, wall_names, region_names;
+  // Recorded since issue 23 (false in older checkpoints).
+  bool has_gravity = false, has_domain = false;
+  Vec3 gravity = Vec3::Zero(), domain_lo = Vec3::Zero(), domain_hi = Vec3::Zero();
 };
 
 // Writes `path` atomically: to `path.tmp`, closed, fsync'ed, then renamed.
@@ -130,20 +141,28 @@ struct CheckpointHeader {
 // MPI_Exscan offset); contact history once per contact.
 void write_checkpoint(MPI_Comm comm, const std::string& path, const Simulation& sim,
                       const RunInfo& info, const RunState& state, OutputCost* cost = nullptr);
-// Reads the attributes only (every rank).
+// Reads the attributes only (every rank). Call validate_checkpoint first.
 CheckpointHeader read_checkpoint_header(MPI_Comm comm, const std::string& path);
-// Why `h` cannot continue the run described by `info` ("" if it can): lists
-// every difference (layout, scene, inserted particle count, materials,
-// shapes).
+// Why `h` cannot continue the run described by `info` (none if it can):
+// every difference that no restart can bridge (layout, scene type,
+// inserted particle count, materials, shapes, time step); the scene's
+// identity (name, gravity, input text, overrides) is compared by
+// compare_with_checkpoint (io/restart_identity.hpp).
+std::vector<std::string> checkpoint_incompatibilities(const CheckpointHeader& h,
+                                                      const RunInfo& info);
+// The same joined with "; " ("" if it can).
 std::string checkpoint_incompatibility(const CheckpointHeader& h, const RunInfo& info);
 // Loads particles (each rank reads one block; setup() migrates them to
 // their owners), contact history, wall poses, time and step into `sim`
 // (before sim.setup()) and returns the run state.
 RunState read_checkpoint(MPI_Comm comm, const std::string& path, Simulation& sim);
 
-// Resolves `--restart` arguments: a checkpoint file, or results.h5 or an
-// output folder (then the newest complete checkpoint in its checkpoints/
-// folder, or the one of STEP given as `PATH:STEP`). Throws OutputError.
+// Resolves `--restart` arguments: a file the user names is the checkpoint
+// (whatever its name; validate_checkpoint then accepts or refuses it);
+// results.h5 or an output folder (or its checkpoints/ folder) mean the
+// newest complete checkpoint_<step>.h5 in its checkpoints/ folder, or the
+// one of STEP given as `PATH:STEP` (STEP: digits, below 2^63). Throws
+// OutputError.
 std::string resolve_restart(const std::string& spec);
 
 }  // namespace seeddem
