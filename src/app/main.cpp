@@ -32,14 +32,16 @@ int main(int argc, char** argv) {
   run->add_option("--set", opt.overrides, "Override an input value: key.path=value (repeatable)");
   run->add_option("--out", opt.out_dir, "Output folder (default out/<scene name>/)");
   run->add_flag("--quiet", opt.quiet, "No progress output");
-  run->add_option("--restart", opt.restart,
-                  "Continue from a checkpoint: CHECKPOINT.h5, or RESULTS.h5[:STEP] / DIR[:STEP] "
-                  "(the newest, or STEP's, checkpoint in its checkpoints/ folder); without "
-                  "--set the checkpoint's own --set overrides are applied again");
+  auto* restart = run->add_option(
+      "--restart", opt.restart,
+      "Continue from a checkpoint: CHECKPOINT.h5, or RESULTS.h5[:STEP] / DIR[:STEP] "
+      "(the newest, or STEP's, checkpoint in its checkpoints/ folder); without "
+      "--set the checkpoint's own --set overrides are applied again");
   run->add_flag("--restart-anyway", opt.restart_anyway,
                 "With --restart: continue even if the scene (name, gravity, input text) or the "
                 "--set overrides differ from the checkpoint's run (the differences are listed); "
-                "particle count, materials, shapes, walls and time step must still match");
+                "particle count, materials, shapes, walls and time step must still match")
+      ->needs(restart);
 
   auto* check = app.add_subcommand("check", "Validate a scene and print derived quantities");
   check->add_option("scene", opt.scene_file, "Scene YAML file")->required();

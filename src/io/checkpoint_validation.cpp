@@ -168,6 +168,7 @@ class Validator {
     if (H5Tis_variable_str(type) > 0) {
       Id mem{H5Tcopy(H5T_C_S1), H5Tclose};
       H5Tset_size(mem, H5T_VARIABLE);
+      H5Tset_cset(mem, H5Tget_cset(type));  // h5py writes UTF-8
       char* s = nullptr;
       if (H5Aread(a, mem, &s) < 0) {
         problem(at, "cannot be read");
@@ -633,8 +634,12 @@ void Validator::series(hid_t f) {
     for (const std::string& c : lines_of(*cols)) {
       std::vector<double> v;
       hsize_t r = 0, w = 0;
+      // The thermo columns are read row by row up to the time column's
+      // length (restore_run); the scenes' signals may differ in length
+      // (the tray's post-run signals).
+      const bool same_rows = std::strcmp(table, "thermo") == 0;
       rows_hint_ = rows < 0 ? std::string() : "as " + at + "/" + first;
-      if (!read(t, at + "/", c, rows, -1, v, true, &r, &w)) continue;
+      if (!read(t, at + "/", c, same_rows ? rows : -1, -1, v, true, &r, &w)) continue;
       Id d{H5Dopen2(t, c.c_str(), H5P_DEFAULT), H5Dclose};
       string_attr(d, at + "/" + c, "unit");
       if (rows < 0) rows = static_cast<long long>(r), first = c;
@@ -679,7 +684,7 @@ void Validator::state(hid_t f) {
                                                   {"metering.refill", 3}};
   for (const char* table : {"scene", "output"}) {
     const std::string at = std::string("/state/") + table;
-    Id t = group(g, "/state/", table);
+    Id t = group(g, "/state/", table, false);  // absent when it has no key
     if (!t.ok()) continue;
     const auto cols = string_attr(t, at, "columns");
     if (!cols) continue;

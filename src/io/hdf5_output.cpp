@@ -210,6 +210,7 @@ std::string read_attr_string(hid_t loc, const char* name) {
   if (H5Tis_variable_str(type) > 0) {  // e.g. written by h5py
     H5Handle mem{ck_id(H5Tcopy(H5T_C_S1), "H5Tcopy"), H5Tclose};
     ck(H5Tset_size(mem, H5T_VARIABLE), "H5Tset_size");
+    ck(H5Tset_cset(mem, H5Tget_cset(type)), "H5Tset_cset");  // h5py writes UTF-8
     char* s = nullptr;
     ck(H5Aread(attr, mem, &s), std::string("cannot read attribute ") + name);
     std::string v = s ? s : "";

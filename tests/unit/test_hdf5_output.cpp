@@ -249,8 +249,11 @@ TEST(Hdf5Output, RestartResolvesNewestCompleteCheckpointOrTheStepAsked) {
             c + "/checkpoint_0000000100.h5");
   EXPECT_EQ(resolve_restart(c + "/checkpoint_0000000100.h5"), c + "/checkpoint_0000000100.h5");
   EXPECT_THROW(resolve_restart((dir / "results.h5").string() + ":300"), OutputError);
-  // results.h5 may be missing when its folder has checkpoints; not otherwise.
-  EXPECT_EQ(resolve_restart((dir / "gone.h5").string()), c + "/checkpoint_0000000200.h5");
+  // results.h5 may be missing when its folder has checkpoints; another
+  // missing file is an error (issue 23: it was replaced by the newest).
+  fs::remove(dir / "results.h5");
+  EXPECT_EQ(resolve_restart((dir / "results.h5").string()), c + "/checkpoint_0000000200.h5");
+  EXPECT_THROW(resolve_restart((dir / "gone.h5").string()), OutputError);
   EXPECT_THROW(resolve_restart((dir / "checkpoints" / "nothing.h5").string()), OutputError);
   fs::remove_all(dir);
 }
