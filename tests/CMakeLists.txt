@@ -74,7 +74,7 @@ if(SEEDDEM_CLANGXX AND SEEDDEM_CLANG AND SEEDDEM_FUZZ_SECONDS GREATER 0)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/build_fuzzers.sh ${CMAKE_SOURCE_DIR}
                    ${_fuzz_bin} ${SEEDDEM_CLANGXX} ${SEEDDEM_CLANG} "${CMAKE_CXX_COMPILER_LAUNCHER}")
   set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP fuzzers TIMEOUT 1800 COST 100000)
-  foreach(h scene stl)
+  foreach(h scene stl checkpoint)
     add_test(NAME fuzz_short_${h}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/short_fuzz.sh ${h} ${_fuzz_bin}
                      ${CMAKE_SOURCE_DIR} ${SEEDDEM_FUZZ_SECONDS})

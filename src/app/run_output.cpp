@@ -68,6 +68,14 @@ RunInfo make_run_info(Scene& scene, const std::string& input_file,
   for (int m = 0; m < scene.sim->materials().size(); ++m)
     info.materials.push_back(scene.sim->materials().material(m));
   info.particles = scene.sim->global_count();
+  {
+    const Particles& p = scene.sim->particles;
+    long long local = -1;
+    for (std::size_t i = 0; i < p.n_local; ++i) local = std::max<long long>(local, p.gid[i]);
+    MPI_Allreduce(&local, &info.gid_limit, 1, MPI_LONG_LONG, MPI_MAX,
+                  scene.sim->decomposition().comm());
+    info.gid_limit += 1;
+  }
   info.dt = scene.plan.dt;
   info.shapes = scene.sim->shapes;
   info.gravity = scene.sim->config().gravity;

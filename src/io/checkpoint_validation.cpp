@@ -294,6 +294,8 @@ class Validator {
 
   // ---- the checkpoint's parts ----------------------------------------------
   long long particles_ = 0, inserted_ = 0, walls_ = -1, regions_ = -1, materials_ = -1;
+  std::int64_t gid_limit_ = 0;
+  std::string gid_limit_name_;
   long long shapes_ = 0;
   bool multisphere_ = false, shaped_ = false;
   std::optional<std::vector<double>> domain_;
@@ -309,7 +311,7 @@ class Validator {
   // A particle key of a contact: a gid, or (multi-sphere) gid << kSubShift | k.
   bool key_ok(std::int64_t key) const {
     const std::int64_t body = multisphere_ ? (key >> kSubShift) : key;
-    return key >= 0 && body < inserted_;
+    return key >= 0 && body < gid_limit_;
   }
 };
 
@@ -362,6 +364,21 @@ void Validator::root(hid_t f) {
   if (!particles || !inserted || *particles < 0 || *inserted < *particles) throw Stop{};
   particles_ = *particles;
   inserted_ = *inserted;
+  // Global ids are below gid_limit (recorded since issue 23; ids are not
+  // dense, the metering box drops inserted particles). Older checkpoints:
+  // below 2^57, so that sub-sphere keys (gid << kSubShift) cannot overflow.
+  gid_limit_ = std::int64_t{1} << (63 - kSubShift);
+  gid_limit_name_ = "2^57 (sub-sphere keys gid << 6 must fit 63 bits)";
+  if (H5Aexists(f, "gid_limit") > 0) {
+    if (const auto g = int_attr(f, at, "gid_limit")) {
+      if (*g < *particles || *g < *inserted || *g > gid_limit_)
+        problem("/ attribute gid_limit", std::to_string(*g) +
+                                             " (must be >= the particles and inserted_particles "
+                                             "attributes and <= 2^57)");
+      else
+        gid_limit_ = *g, gid_limit_name_ = "gid_limit " + std::to_string(*g);
+    }
+  }
   if (const auto w = string_attr(f, at, "wall_names", false))
     walls_ = static_cast<long long>(lines_of(*w).size());
   if (const auto r = string_attr(f, at, "region_names", false))
@@ -465,10 +482,9 @@ void Validator::particles(hid_t f) {
   std::vector<std::int64_t> ids;
   if (read(g, at, "gid", n, 0, ids)) {
     for (std::size_t k = 0; k < ids.size(); ++k)
-      if (ids[k] < 0 || ids[k] >= inserted_) {
+      if (ids[k] < 0 || ids[k] >= gid_limit_) {
         problem("/particles/gid", "row " + std::to_string(k) + " is " + std::to_string(ids[k]) +
-                                      " (global ids are 0 to inserted_particles - 1 = " +
-                                      std::to_string(inserted_ - 1) + ")");
+                                      " (global ids are 0 to " + gid_limit_name_ + " - 1)");
         break;
       }
     std::vector<std::int64_t> sorted = ids;
@@ -560,7 +576,7 @@ void Validator::history(hid_t f) {
             at + "/keys",
             "row " + std::to_string(k) + " (" + std::to_string(a) + ", " + std::to_string(b) +
                 ") names no " + (pair ? "particle pair" : "particle and wall") + " of the run (" +
-                std::to_string(inserted_) + " particles inserted" +
+                "global ids below " + std::to_string(gid_limit_) +
                 (pair || walls_ < 0 ? std::string() : ", " + std::to_string(walls_) + " walls") +
                 ")");
         break;

@@ -926,6 +926,13 @@ void write_checkpoint(MPI_Comm comm, const std::string& path, const Simulation& 
   MPI_Exscan(&n, &offset, 1, MPI_LONG_LONG, MPI_SUM, comm);
   if (rank == 0) offset = 0;
   MPI_Allreduce(&n, &total, 1, MPI_LONG_LONG, MPI_SUM, comm);
+  long long gid_limit = info.gid_limit;
+  if (gid_limit <= 0) {  // not given: the particles' own (collective)
+    long long local = -1;
+    for (std::size_t i = 0; i < p.n_local; ++i) local = std::max<long long>(local, p.gid[i]);
+    MPI_Allreduce(&local, &gid_limit, 1, MPI_LONG_LONG, MPI_MAX, comm);
+    gid_limit += 1;
+  }
   {
     H5Handle file = create_file(comm, tmp);
     write_run_attrs(file, info);
@@ -934,6 +941,7 @@ void write_checkpoint(MPI_Comm comm, const std::string& path, const Simulation& 
     write_attr(file, "time", sim.time());
     write_attr(file, "particles", total);
     write_attr(file, "inserted_particles", info.particles);
+    write_attr(file, "gid_limit", gid_limit);  // every global id is below it
     {  // the built scene's gravity and domain (issue 23: compared on restart)
       const SimulationConfig& cfg = sim.config();
       write_attr(file, "gravity",
@@ -1128,6 +1136,7 @@ CheckpointHeader read_checkpoint_header(MPI_Comm comm, const std::string& path) 
   h.dt = read_attr_double(file, "dt");
   h.particles = read_attr_ll(file, "particles");
   h.inserted = read_attr_ll(file, "inserted_particles");
+  if (H5Aexists(file, "gid_limit") > 0) h.gid_limit = read_attr_ll(file, "gid_limit");
   h.ranks = static_cast<int>(read_attr_ll(file, "ranks"));
   h.input_scene = read_attr_string(file, "input_scene");
   h.overrides = split_lines(read_attr_string(file, "input_overrides"));

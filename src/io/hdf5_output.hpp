@@ -32,6 +32,10 @@ struct RunInfo {
   int ranks = 1;
   std::vector<Material> materials;  // as built from the input (before any staging)
   long long particles = 0;          // inserted by the scene
+  // 1 + the largest global id the scene handed out (ids are not dense: a
+  // scene may drop particles it inserted, e.g. the metering box); 0: taken
+  // from the particles at each checkpoint.
+  long long gid_limit = 0;
   double dt = 0;
   std::vector<std::string> wall_names;    // column order of the wall series
   std::vector<std::string> region_names;  // "wall/region", order of region_force
@@ -124,6 +128,7 @@ struct CheckpointHeader {
   double time = 0, dt = 0;
   long long particles = 0;  // in the checkpoint (after any losses)
   long long inserted = 0;   // inserted by the scene that wrote it
+  long long gid_limit = 0;  // RunInfo::gid_limit of its run (0: not recorded)
   int ranks = 0;
   std::vector<Material> materials;
   ShapeTable shapes;  // /shapes of the checkpoint (empty: a sphere checkpoint)

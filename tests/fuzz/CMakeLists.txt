@@ -1,5 +1,6 @@
 # libFuzzer harnesses (issue 10): the scene YAML parser and validator
-# (InputNode + build_scene, up to the point before a run) and the STL reader.
+# (InputNode + build_scene, up to the point before a run) and the STL reader;
+# (issue 23) the checkpoint validator.
 # A separate project because it must be built with clang and
 # -fsanitize=fuzzer,address,undefined. The main build builds it from the
 # ctest fixture fuzz_build (tests/CMakeLists.txt, when clang++ is found) for
@@ -76,7 +77,11 @@ target_link_libraries(fuzz_scene PRIVATE PkgConfig::HDF5P MPI::MPI_CXX Eigen3::E
 # The STL reader alone: one source file, so this harness builds in seconds.
 add_executable(fuzz_stl fuzz_stl.cpp ${SEEDDEM_ROOT}/src/io/stl_reader.cpp)
 target_link_libraries(fuzz_stl PRIVATE Eigen3::Eigen ${VTK_LIBRARIES})
-foreach(h fuzz_scene fuzz_stl)
+# The checkpoint validator alone (issue 23): two source files; the harness
+# writes its base checkpoints itself through the HDF5 C API.
+add_executable(fuzz_checkpoint fuzz_checkpoint.cpp ${SEEDDEM_ROOT}/src/io/checkpoint_validation.cpp)
+target_link_libraries(fuzz_checkpoint PRIVATE PkgConfig::HDF5P MPI::MPI_CXX Eigen3::Eigen)
+foreach(h fuzz_scene fuzz_stl fuzz_checkpoint)
   target_include_directories(${h} PRIVATE ${SEEDDEM_ROOT}/src)
   target_compile_options(${h} PRIVATE ${_fuzz_flags} ${SAN})
   target_link_options(${h} PRIVATE -fsanitize=fuzzer,address,undefined)

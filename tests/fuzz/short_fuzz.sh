@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # A short libFuzzer run of one harness (ctest: fuzz_short_scene,
-# fuzz_short_stl), from the seed corpus plus the kept regressions. Fails on
+# fuzz_short_stl, fuzz_short_checkpoint), from the seed corpus plus the kept regressions. Fails on
 # any crash, sanitizer report (ASan, UBSan: -fno-sanitize-recover) or
 # out-of-memory (> 2 GB RSS: the STL reader's old bug class). As in
 # run_fuzz.sh, leaks are not checked (MPI, VTK and yaml-cpp keep
@@ -8,7 +8,7 @@
 # mutated count or duration can make build_scene legitimately slow under
 # ASan; -fork=1 restarts the worker after one and the run goes on.
 # Fixed -seed: the same machine explores the same inputs first.
-#   bash short_fuzz.sh scene|stl FUZZ-BUILD-DIR SOURCE-DIR SECONDS
+#   bash short_fuzz.sh scene|stl|checkpoint FUZZ-BUILD-DIR SOURCE-DIR SECONDS
 set -u
 h=$1
 bin=$2
@@ -32,6 +32,8 @@ case $h in
     write_tiny_scene "$work/corpus/tiny.yaml"
     ;;
   stl) cp "$src"/tests/fuzz/corpus/stl/*.stl "$work/corpus/" ;;
+  # Edit scripts for the harness's own valid checkpoints (fuzz_checkpoint.cpp).
+  checkpoint) cp "$src"/tests/fuzz/corpus/checkpoint/* "$work/corpus/" ;;
   *) echo "unknown harness $h"; exit 1 ;;
 esac
 cp "$src"/tests/fuzz/regressions/"${h}"_* "$work/corpus/" 2>/dev/null

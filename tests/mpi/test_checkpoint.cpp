@@ -2,6 +2,7 @@
 // back on the same and on another rank count; the continued run follows
 // the uninterrupted one.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <mpi.h>
 #include <unistd.h>
 
@@ -58,6 +59,7 @@ RunInfo info_of(const Simulation& sim, int ranks) {
     info.materials.push_back(sim.materials().material(m));
   info.particles = 700;
   info.dt = sim.config().dt;
+  for (const Wall& w : sim.walls) info.wall_names.push_back(w.name);
   return info;
 }
 
@@ -204,6 +206,40 @@ TEST_F(Restart, WithoutTheContactHistoryTheTestWouldSeeIt) {
     std::printf("[measured] without springs after %d steps: %.3e m (%lld contacts)\n", kContinue,
                 gap, contacts_at_checkpoint);
   EXPECT_GT(gap, 1e-10);
+}
+
+// The validator (issue 23) accepts the checkpoint every rank wrote, and
+// every rank gets the same verdict on a damaged copy (rank 0 reads the file
+// alone; no rank is left waiting).
+TEST_F(Restart, EveryRankGetsTheValidatorsVerdict) {
+  run_uninterrupted(0);
+  EXPECT_NO_THROW(validate_checkpoint(MPI_COMM_WORLD, path));
+  const std::string bad = path + ".bad.h5";
+  if (rank == 0) {
+    std::filesystem::copy_file(path, bad, std::filesystem::copy_options::overwrite_existing);
+    const hid_t f = H5Fopen(bad.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    const hid_t d = H5Dopen2(f, "/particles/gid", H5P_DEFAULT);
+    std::vector<std::int64_t> gid(700);
+    H5Dread(d, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, gid.data());
+    gid[699] = gid[0];  // the last rank's block repeats the first's id
+    H5Dwrite(d, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, gid.data());
+    H5Dclose(d);
+    H5Fclose(f);
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+  std::string why;
+  try {
+    validate_checkpoint(MPI_COMM_WORLD, bad);
+  } catch (const CheckpointInvalid& e) {
+    why = e.what();
+  }
+  EXPECT_NE(why.find("/particles/gid: global id"), std::string::npos) << why;
+  long long len = static_cast<long long>(why.size()), lo = 0, hi = 0;
+  MPI_Allreduce(&len, &lo, 1, MPI_LONG_LONG, MPI_MIN, MPI_COMM_WORLD);
+  MPI_Allreduce(&len, &hi, 1, MPI_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
+  EXPECT_EQ(lo, hi);  // one message on every rank
+  MPI_Barrier(MPI_COMM_WORLD);
+  if (rank == 0) std::filesystem::remove(bad);
 }
 
 TEST_F(Restart, OneRankContinuesACheckpointOfManyAndKeepsEveryParticle) {
