@@ -344,9 +344,10 @@ void Validator::root(hid_t f) {
     problem("/ attribute dt", num((*dt)[0]) + " (must be finite and > 0)");
   if (step && time && dt && *step >= 0 && std::isfinite((*time)[0]) && (*dt)[0] > 0 &&
       std::isfinite((*dt)[0])) {
-    // time advances by dt every step (round-off only).
+    // time advances by dt every step: round-off only (summing dt N times
+    // errs by at most ~N eps relative: 1e-8 after 1e8 steps; allowed 1e-7).
     const double t = (*time)[0], expect = static_cast<double>(*step) * (*dt)[0];
-    if (!(std::abs(t - expect) <= 0.5 * (*dt)[0] + 1e-9 * std::abs(expect)))
+    if (!(std::abs(t - expect) <= 0.5 * (*dt)[0] + 1e-7 * std::abs(expect)))
       problem("/ attribute time", num(t) + " s does not match step " + std::to_string(*step) +
                                       " x dt " + num((*dt)[0]) + " s = " + num(expect) + " s");
   }
