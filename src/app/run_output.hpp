@@ -30,7 +30,11 @@ RunInfo make_run_info(Scene& scene, const std::string& input_file,
 // Restores a run from `checkpoint` into `scene` (before setup()): checks
 // compatibility (throws InputError naming every difference), loads the
 // simulation state, the time series, the signals and the scene's state.
-// Returns the output state stored with the checkpoint.
+// Returns the output state stored with the checkpoint. The checkpoint must
+// have passed validate_checkpoint (io/checkpoint_validation.hpp) and, for
+// a run of the command line, compare_with_checkpoint (run_command does
+// both before the scene is built); a scene's load_state may still throw on
+// some ranks only, so callers agree on failure (throw_if_any_failed).
 RunState restore_run(Scene& scene, const RunInfo& info, const std::string& checkpoint);
 
 class RunOutput {
