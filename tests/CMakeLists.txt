@@ -76,9 +76,9 @@ if(SEEDDEM_CLANGXX AND SEEDDEM_CLANG AND SEEDDEM_FUZZ_SECONDS GREATER 0)
                    ${_fuzz_bin} ${SEEDDEM_CLANGXX} ${SEEDDEM_CLANG} "${CMAKE_CXX_COMPILER_LAUNCHER}")
   set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP fuzzers TIMEOUT 1800 COST 100000)
   # The scene harness gets the full time (the parser and validator are the
-  # big surface); the two small readers half of it each.
+  # big surface); the three small readers half of it each.
   math(EXPR _half "(${SEEDDEM_FUZZ_SECONDS} + 1) / 2")
-  foreach(h scene stl doe_table)
+  foreach(h scene stl doe_table checkpoint)
     set(_s ${SEEDDEM_FUZZ_SECONDS})
     if(NOT h STREQUAL "scene")
       set(_s ${_half})

@@ -1,6 +1,7 @@
 # libFuzzer harnesses (issue 10): the scene YAML parser and validator
-# (InputNode + build_scene, up to the point before a run), the STL reader
-# and the design-of-experiments CSV table reader.
+# (InputNode + build_scene, up to the point before a run), the STL reader,
+# the design-of-experiments CSV table reader and (issue 23) the checkpoint
+# validator.
 # A separate project because it must be built with clang and
 # -fsanitize=fuzzer,address,undefined. The main build builds it from the
 # ctest fixture fuzz_build (tests/CMakeLists.txt, when clang++ is found) for
@@ -81,7 +82,11 @@ target_link_libraries(fuzz_stl PRIVATE Eigen3::Eigen ${VTK_LIBRARIES})
 # The design-of-experiments CSV table: its parser alone (Eigen headers only).
 add_executable(fuzz_doe_table fuzz_doe_table.cpp ${SEEDDEM_ROOT}/src/analysis/doe_design.cpp)
 target_link_libraries(fuzz_doe_table PRIVATE Eigen3::Eigen)
-foreach(h fuzz_scene fuzz_stl fuzz_doe_table)
+# The checkpoint validator alone (issue 23): two source files; the harness
+# writes its base checkpoints itself through the HDF5 C API.
+add_executable(fuzz_checkpoint fuzz_checkpoint.cpp ${SEEDDEM_ROOT}/src/io/checkpoint_validation.cpp)
+target_link_libraries(fuzz_checkpoint PRIVATE PkgConfig::HDF5P MPI::MPI_CXX Eigen3::Eigen)
+foreach(h fuzz_scene fuzz_stl fuzz_doe_table fuzz_checkpoint)
   target_include_directories(${h} PRIVATE ${SEEDDEM_ROOT}/src)
   target_compile_options(${h} PRIVATE ${_fuzz_flags} ${SAN})
   target_link_options(${h} PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -1,16 +1,16 @@
 #!/usr/bin/env bash
 # A short libFuzzer run of one harness (ctest: fuzz_short_scene,
-# fuzz_short_stl, fuzz_short_doe_table), from the seed corpus plus the kept
-# regressions. Fails on any crash, sanitizer report (ASan, UBSan:
-# -fno-sanitize-recover), abort (the harnesses abort on any exception that
-# is not an input error: the CLI would exit 1 for a user's mistake),
-# out-of-memory (> 2 GB RSS: the STL reader's old bug class) and timeout
-# (an input that runs > 10 s is a hang: every count that sizes work is
-# bounded by the input check, issue 23; the scene harness sets the check's
-# memory bound, SEEDDEM_MEMORY_LIMIT, to 256 MB). Leaks are not checked
-# (MPI, VTK and yaml-cpp keep allocations to exit).
+# fuzz_short_stl, fuzz_short_doe_table, fuzz_short_checkpoint), from the
+# seed corpus plus the kept regressions. Fails on any crash, sanitizer
+# report (ASan, UBSan: -fno-sanitize-recover), abort (the harnesses abort
+# on any exception that is not an input error: the CLI would exit 1 for a
+# user's mistake), out-of-memory (> 2 GB RSS: the STL reader's old bug
+# class) and timeout (an input that runs > 10 s is a hang: every count that
+# sizes work is bounded by the input check, issue 23; the scene harness
+# sets the check's memory bound, SEEDDEM_MEMORY_LIMIT, to 256 MB). Leaks
+# are not checked (MPI, VTK and yaml-cpp keep allocations to exit).
 # Fixed -seed: the same machine explores the same inputs first.
-#   bash short_fuzz.sh scene|stl FUZZ-BUILD-DIR SOURCE-DIR SECONDS
+#   bash short_fuzz.sh scene|stl|doe_table|checkpoint FUZZ-BUILD-DIR SOURCE-DIR SECONDS
 set -u
 h=$1
 bin=$2
@@ -35,6 +35,8 @@ case $h in
     ;;
   stl) cp "$src"/tests/fuzz/corpus/stl/*.stl "$work/corpus/" ;;
   doe_table) cp "$src"/tests/data/*.csv "$work/corpus/" ;;
+  # Edit scripts for the harness's own valid checkpoints (fuzz_checkpoint.cpp).
+  checkpoint) cp "$src"/tests/fuzz/corpus/checkpoint/* "$work/corpus/" ;;
   *) echo "unknown harness $h"; exit 1 ;;
 esac
 cp "$src"/tests/fuzz/regressions/"${h}"_* "$work/corpus/" 2>/dev/null
