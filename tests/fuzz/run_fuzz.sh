@@ -1,24 +1,26 @@
 #!/usr/bin/env bash
 # Runs the libFuzzer harnesses for SECONDS each, one after the other, on
 # one core at nice 10, from the seed corpus (inputs/*.yaml, the tiny e2e
-# scene, tests/fuzz/corpus/stl, tests/fuzz/corpus/checkpoint). New crashers
-# go to tests/fuzz/regressions/.
-#   bash tests/fuzz/run_fuzz.sh BUILD-FUZZ-DIR [SECONDS] ["scene stl checkpoint"]   (default 600, all)
+# scene, tests/fuzz/corpus/stl, tests/data/*.csv, tests/fuzz/corpus/checkpoint).
+# New crashers go to tests/fuzz/regressions/.
+#   bash tests/fuzz/run_fuzz.sh BUILD-FUZZ-DIR [SECONDS] ["scene stl doe_table checkpoint"]   (default 600, all)
 set -u
 build=$1
 secs=${2:-600}
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 work=${FUZZ_WORK:-$build/fuzz-work}
-mkdir -p "$work/corpus_scene" "$work/corpus_stl" "$work/corpus_checkpoint" "$here/regressions"
+mkdir -p "$work/corpus_scene" "$work/corpus_stl" "$work/corpus_doe_table" "$work/corpus_checkpoint" \
+  "$here/regressions"
 cp "$root"/inputs/*.yaml "$work/corpus_scene/"
 source "$root/tests/e2e/lib.bash"
 write_tiny_scene "$work/corpus_scene/tiny.yaml"
 cp "$here"/corpus/stl/*.stl "$work/corpus_stl/"
+cp "$root"/tests/data/*.csv "$work/corpus_doe_table/"
 cp "$here"/corpus/checkpoint/* "$work/corpus_checkpoint/"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_ess_singleton_isolated=1
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1
-for h in ${3:-scene stl checkpoint}; do
+for h in ${3:-scene stl doe_table checkpoint}; do
   echo "== fuzz_$h for $secs s"
   # -fork=1 with -ignore_*: one worker at a time (one core) that is
   # restarted after a crash, so one run collects every finding.
