@@ -21,6 +21,7 @@ stderr; the fit then runs on the points there are.
 """
 import argparse
 import csv
+import os
 import sys
 
 
@@ -45,7 +46,11 @@ def actual(coded):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("csv", nargs="+")
-    ap.add_argument("--table3", default="tests/data/paper001_table3.csv")
+    # Relative to this script, so it runs from any folder (issue 25: the
+    # relative default failed outside the repository root).
+    here = os.path.dirname(os.path.abspath(__file__))
+    ap.add_argument("--table3",
+                    default=os.path.join(here, "..", "tests", "data", "paper001_table3.csv"))
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
 

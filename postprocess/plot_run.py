@@ -17,6 +17,7 @@ The layout read here is documented in docs/output.md.
 """
 import argparse
 import os
+import re
 import sys
 
 import h5py
@@ -83,21 +84,52 @@ def plot_timeseries(f, out):
     return written
 
 
+def signal_family(name):
+    """Panel key: variants (_kf, _noisy) and sensor / area numbers share a panel."""
+    key = re.sub(r"_(kf|noisy)(?=_|$)", "", name)
+    return re.sub(r"_\d+(?=_|$)", "_i", key)
+
+
 def plot_signals(f, out):
+    # One panel per family of signals (kappa_1..4 with their _kf and _noisy
+    # variants in one), two columns: the tray's 40 signals were 40 stacked
+    # panels, a 1080 x 10560 px figure (issue 25). Sparse signals (the
+    # ground truth is sampled every gt_stride rows, NaN between) are drawn
+    # from their finite rows with markers, not as a line broken at every NaN.
     if "timeseries/signals" not in f:
         return []
     g = f["timeseries/signals"]
     names = [c for c in lines(g.attrs["columns"]) if c != "time"]
     if not names:
         return []
-    fig, axes = plt.subplots(len(names), 1, figsize=(9, 2.2 * len(names)), sharex=True, squeeze=False)
-    for ax, name in zip(axes[:, 0], names):
-        ax.plot(g["time"][:], g[name][:], lw=1)
-        ax.set_ylabel(name, fontsize=8)
-    axes[-1, 0].set_xlabel("time (s)")
+    families = {}
+    for name in names:
+        families.setdefault(signal_family(name), []).append(name)
+    keys = list(families)
+    ncols = 2 if len(keys) > 4 else 1
+    nrows = (len(keys) + ncols - 1) // ncols
+    fig, axes = plt.subplots(nrows, ncols, figsize=(7 * ncols, min(2.0 * nrows, 30)),
+                             sharex=True, squeeze=False)
+    t = g["time"][:]
+    for k, key in enumerate(keys):
+        ax = axes[k // ncols, k % ncols] if ncols > 1 else axes[k, 0]
+        for name in families[key]:
+            v = g[name][:]
+            ok = np.isfinite(v)
+            sparse = ok.sum() < 0.5 * len(v)
+            ax.plot(t[ok], v[ok], lw=1, marker="." if sparse else None, ms=3, label=name)
+        unit = g[families[key][0]].attrs.get("unit", b"")
+        unit = unit.decode() if isinstance(unit, bytes) else str(unit)
+        ax.set_ylabel(f"{key} ({unit})" if unit and unit != "-" else key, fontsize=8)
+        if len(families[key]) > 1:
+            ax.legend(fontsize=6, ncol=2)
+    for k in range(len(keys), nrows * ncols):
+        axes[k // ncols, k % ncols].axis("off")
+    for ax in axes[-1, :]:
+        ax.set_xlabel("time (s)")
     fig.tight_layout()
     path = os.path.join(out, "signals.png")
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
     return [path]
 

@@ -240,6 +240,9 @@ def table1(runs, out):
     tab = ax.table(cellText=rows, colLabels=head, loc="center", cellLoc="center")
     tab.auto_set_font_size(False)
     tab.set_fontsize(8)
+    # Columns as wide as their text: with equal widths the first column
+    # (run names such as "tray_k0.9 (k0=0.900)") was cut (issue 25).
+    tab.auto_set_column_width(col=list(range(len(head))))
     tab.scale(1, 1.3)
     ax.set_title("Table 1 (paper 000): error analysis of prediction results (%)")
     fig.tight_layout()
