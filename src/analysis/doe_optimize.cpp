@@ -204,9 +204,17 @@ OptimizeResult optimize_response_surfaces(const std::vector<ResponseSurfaceFit>&
     result.search_range[j] = range;
     if (range.first < factors[j].low || range.second > factors[j].high) result.extrapolating = true;
   }
-  if (options.grid_points < 2) throw DoeInputError("--grid must be >= 2");
+  if (options.grid_points != 0 && options.grid_points < 2)
+    throw DoeInputError("--grid must be >= 2");
+  OptimizeOptions opts = options;
+  if (opts.grid_points == 0) {
+    opts.grid_points = 201;
+    while (opts.grid_points > 2 &&
+           std::pow(static_cast<double>(opts.grid_points), static_cast<double>(free.size())) > 1e6)
+      --opts.grid_points;
+  }
   double grid_total = 1.0;
-  for (std::size_t f = 0; f < free.size(); ++f) grid_total *= options.grid_points;
+  for (std::size_t f = 0; f < free.size(); ++f) grid_total *= opts.grid_points;
   if (grid_total > 4e6)
     throw DoeInputError("grid of " + number_text(grid_total) +
                         " points: fix more factors or lower --grid");
@@ -237,6 +245,13 @@ OptimizeResult optimize_response_surfaces(const std::vector<ResponseSurfaceFit>&
     }
   }
   for (const auto& [name, goal] : options.goals) response_index(name, "--goal " + name);
+  // Without a goal every point is as good as any: the first grid point used
+  // to be reported as the "optimum" (issue 25).
+  if (std::none_of(limits.begin(), limits.end(),
+                   [](const GoalLimits& l) { return l.goal.kind != GoalKind::kNone; }))
+    throw DoeInputError(
+        "nothing to optimise: give a goal (--goal RESPONSE=max, min, target=VALUE or range) or a "
+        "constraint (--constraint 'LOW <= RESPONSE <= HIGH') for at least one response");
 
   // Grid over the free factors (row-major, first free factor fastest).
   const std::size_t points = static_cast<std::size_t>(grid_total);
@@ -245,10 +260,10 @@ OptimizeResult optimize_response_surfaces(const std::vector<ResponseSurfaceFit>&
     for (std::size_t j = 0; j < k; ++j)
       if (fixed_value[j]) x[j] = *fixed_value[j];
     for (std::size_t f = 0; f < free.size(); ++f) {
-      const std::size_t step = index % options.grid_points;
-      index /= options.grid_points;
+      const std::size_t step = index % opts.grid_points;
+      index /= opts.grid_points;
       const auto [low, high] = result.search_range[free[f]];
-      x[free[f]] = low + (high - low) * static_cast<double>(step) / (options.grid_points - 1);
+      x[free[f]] = low + (high - low) * static_cast<double>(step) / (opts.grid_points - 1);
     }
   };
   const auto predict_all = [&](const std::vector<double>& actual) {
@@ -336,7 +351,7 @@ OptimizeResult optimize_response_surfaces(const std::vector<ResponseSurfaceFit>&
   std::vector<double> best = x;
   for (std::size_t f = 0; f < free.size(); ++f) {
     const auto [low, high] = result.search_range[free[f]];
-    double step = (high - low) / (options.grid_points - 1);
+    double step = (high - low) / (opts.grid_points - 1);
     while (step > 1e-9 * (high - low)) {
       bool improved = false;
       for (double direction : {-1.0, 1.0}) {
@@ -361,6 +376,15 @@ OptimizeResult optimize_response_surfaces(const std::vector<ResponseSurfaceFit>&
   }
   result.optimum.feasible = best_score.first;
   result.optimum.desirability = std::max(best_score.second, 0.0);
+  for (std::size_t r = 0; r < fits.size(); ++r) {
+    const double v = prediction[r], lo = fits[r].observed_min, hi = fits[r].observed_max;
+    if (v < lo || v > hi)
+      result.warnings.push_back(result.responses[r] + " = " + number_text(v) +
+                                " at the optimum is outside the range observed in the runs (" +
+                                number_text(lo) + " .. " + number_text(hi) +
+                                "): the model extrapolates there (a % index below 0 or above 100 "
+                                "is not possible)");
+  }
   return result;
 }
 
@@ -403,6 +427,7 @@ std::string format_optimize_report(const OptimizeResult& result) {
   for (const auto& response : result.responses)
     out << "  " << response << " = " << number_text(result.optimum.predictions.at(response));
   out << '\n';
+  for (const auto& warning : result.warnings) out << "WARNING: " << warning << '\n';
   return out.str();
 }
 
@@ -421,6 +446,7 @@ std::string optimize_to_json(const OptimizeResult& result, bool with_grid) {
   json["factors"] = factors;
   json["responses"] = result.responses;
   json["extrapolating"] = result.extrapolating;
+  json["warnings"] = result.warnings;
   Json region;
   region["free_factors"] = result.region.free_factors;
   region["feasible_points"] = result.region.feasible_points;

@@ -37,7 +37,10 @@ struct OptimizeOptions {
   // Goals per response; a constrained response without a goal gets max for a
   // lower bound only, min for an upper bound only, in-range for both.
   std::map<std::string, ResponseGoal> goals;
-  int grid_points = 201;  // per free factor
+  // Grid points per free factor; 0: automatic, 201 for one or two free
+  // factors and as many as keep the grid within 1e6 points for more (the
+  // paper's three factors: 100; a fixed 201 was 8.1e6 points and refused).
+  int grid_points = 0;
 };
 
 struct FeasibleRegion {
@@ -61,6 +64,9 @@ struct OptimizeResult {
   std::vector<std::string> responses;
   std::vector<std::pair<double, double>> search_range;  // per factor, actual
   bool extrapolating = false;                           // some search range leaves the design range
+  // Predictions at the optimum outside the responses' observed ranges (the
+  // model extrapolates in the response: e.g. a miss index of -1.67 %).
+  std::vector<std::string> warnings;
   FeasibleRegion region;
   DesirabilityOptimum optimum;
   // The grid: actual factor values of free factors per point, predictions,

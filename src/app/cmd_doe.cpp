@@ -25,6 +25,8 @@
 #include "analysis/doe_design.hpp"
 #include "analysis/doe_optimize.hpp"
 #include "analysis/response_surface.hpp"
+#include "io/input_tree.hpp"
+#include "scenes/scene.hpp"
 
 extern char** environ;
 
@@ -351,6 +353,27 @@ void run_command(const RunArgs& args) {
   for (std::size_t p = 0; p < points.size(); ++p)
     if (!finished_metrics(points[p].dir)) pending.push_back(p);
 
+  // Every point to run is validated as `seeddem check` would, before
+  // anything is launched or a SLURM array written (issue 25: a --map to a
+  // key that does not exist launched all 16 points to fail, and --slurm
+  // wrote the array with exit 0). Every rank checks the same points, so all
+  // reach the same verdict; MPI_COMM_SELF: no collective.
+  if (!args.collect_only)
+    for (std::size_t p : pending) {
+      if (args.point > 0 && p + 1 != static_cast<std::size_t>(args.point)) continue;
+      try {
+        const seeddem::InputNode root = seeddem::InputNode::load(args.scene, points[p].overrides);
+        (void)seeddem::build_scene(root, MPI_COMM_SELF);
+      } catch (const seeddem::InputError& e) {
+        throw sa::DoeInputError(
+            "design point " + std::to_string(p + 1) +
+            " is not a valid scene (check the --map keys and ranges): " + e.what());
+      } catch (const std::invalid_argument& e) {
+        throw sa::DoeInputError("design point " + std::to_string(p + 1) +
+                                " is not a valid scene: " + args.scene + ": " + e.what());
+      }
+    }
+
   if (!args.slurm.empty()) {
     if (rank != 0) return;
     if (pending.empty()) {
@@ -517,7 +540,7 @@ struct OptimizeArgs {
   std::vector<std::string> fixed;
   std::vector<std::string> ranges;
   std::vector<std::string> goals;
-  int grid = 201;
+  int grid = 0;  // automatic (OptimizeOptions::grid_points)
   std::string format = "table";
   std::string out;
   std::string grid_out;
@@ -596,9 +619,10 @@ void add_doe_commands(CLI::App& app) {
       "run", "Run every design point as a simulation and collect summary.json metrics");
   run->add_option("design", run_args->design, "design CSV (from doe design)")->required();
   run->add_option("--scene", run_args->scene, "scene YAML file");
-  run->add_option("--map", run_args->maps,
-                  "FACTOR=scene.key[*SCALE]: the scene value set from the factor's actual "
-                  "value (times SCALE, e.g. NP=suction.pressure*1000 for kPa -> Pa)");
+  run->add_option(
+      "--map", run_args->maps,
+      "FACTOR=scene.key[*SCALE]: the scene value set from the factor's actual "
+      "value (times SCALE, e.g. NP=metering.vacuum.negative_pressure*1000 for kPa -> Pa)");
   run->add_option("--set", run_args->sets, "key=value passed to every run");
   run->add_option("--factor", run_args->factors, "NAME=LOW:HIGH: override the design's ranges");
   run->add_option("--out", run_args->out, "campaign folder (point_NNN/ per design row)")
@@ -674,7 +698,10 @@ void add_doe_commands(CLI::App& app) {
                        "FACTOR=LOW:HIGH search range (default the design range)");
   optimize->add_option("--goal", optimize_args->goals,
                        "RESPONSE=max|min|target=V|range|none (default from the constraints)");
-  optimize->add_option("--grid", optimize_args->grid, "grid points per free factor")
+  optimize
+      ->add_option("--grid", optimize_args->grid,
+                   "grid points per free factor (0: automatic, 201 up to two free factors, fewer "
+                   "so that the grid stays within 1e6 points for more)")
       ->capture_default_str();
   optimize->add_option("--format", optimize_args->format, "table or json")->capture_default_str();
   optimize->add_option("--out", optimize_args->out, "output file (default stdout)");

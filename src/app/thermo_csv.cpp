@@ -1,5 +1,6 @@
 #include "app/thermo_csv.hpp"
 
+#include <fstream>
 #include <iomanip>
 #include <sstream>
 
@@ -33,20 +34,21 @@ std::string thermo_csv_row(const ThermoSample& t) {
 
 bool ThermoCsvLive::open(const std::string& path, const std::vector<std::string>& wall_names,
                          const std::vector<ThermoSample>& so_far) {
-  out_.open(path, std::ios::trunc);
-  if (!out_) return false;
-  out_ << thermo_csv_header(wall_names);
-  for (const ThermoSample& t : so_far) out_ << thermo_csv_row(t);
-  out_.flush();
-  if (!out_) out_.close();
-  return out_.is_open();
+  path_ = path;
+  std::ofstream out(path, std::ios::trunc);
+  out << thermo_csv_header(wall_names);
+  for (const ThermoSample& t : so_far) out << thermo_csv_row(t);
+  out.close();
+  ok_ = !out.fail();
+  return ok_;
 }
 
 void ThermoCsvLive::append(const ThermoSample& t) {
-  if (!out_.is_open()) return;
-  out_ << thermo_csv_row(t);
-  out_.flush();
-  if (!out_) out_.close();
+  if (!ok_) return;
+  std::ofstream out(path_, std::ios::app);
+  out << thermo_csv_row(t);
+  out.close();
+  ok_ = !out.fail();
 }
 
 }  // namespace seeddem

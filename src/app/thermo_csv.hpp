@@ -5,7 +5,6 @@
 // line per sample, flushed), so a long run can be watched with `tail -f`
 // and a stopped or killed run keeps its rows (issue 25); rewritten whole,
 // through a temporary name, when the run ends.
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -22,13 +21,16 @@ class ThermoCsvLive {
   // Returns false (and writes nothing more) if the file cannot be written.
   bool open(const std::string& path, const std::vector<std::string>& wall_names,
             const std::vector<ThermoSample>& so_far);
-  // Appends one row and flushes; after a failed write it stops (the run's
-  // own output checks report a full disk; the final thermo.csv is rewritten).
+  // Appends one row: opens, writes, closes (no file is held open between
+  // samples, so a file system can be remounted or unmounted in between);
+  // after a failed write it stops (the run's own output checks report a
+  // full disk; the final thermo.csv is rewritten).
   void append(const ThermoSample& t);
-  bool is_open() const { return out_.is_open(); }
+  bool is_open() const { return ok_; }
 
  private:
-  std::ofstream out_;
+  std::string path_;
+  bool ok_ = false;
 };
 
 }  // namespace seeddem

@@ -55,7 +55,7 @@ out=""; np=0; av=0; seed=""
 shift 2
 while [ $# -gt 0 ]; do
   case $1 in
-    --set) case $2 in suction.pressure=*) np=${2#*=};; plate.speed=*) av=${2#*=};; simulation.seed=*) seed=${2#*=};; esac; shift 2;;
+    --set) case $2 in materials.0.density=*) np=${2#*=};; scene.thermo_interval=*) av=${2#*=};; simulation.seed=*) seed=${2#*=};; esac; shift 2;;
     --out) out=$2; shift 2;;
     *) shift;;
   esac
@@ -65,8 +65,11 @@ python3 -c "import json,sys; json.dump({'metrics': {'QI': 90 + $np/1000 - $av, '
 SIM
 chmod +x fake_sim.sh
 "$SEEDDEM" doe design --factor NP=0.5:2.5 --factor AV=1.5:3.5 --center 3 --out d2.csv 2>/dev/null
-run_args=(doe run d2.csv --scene scene.yaml --map NP=suction.pressure*1000 --map AV=plate.speed
-          --exe "$WORK/fake_sim.sh" --out camp)
+# A real scene (doe run validates every point as `seeddem check` does before
+# launching any); the fake simulator reads the two mapped keys back.
+write_tiny_scene scene.yaml
+run_args=(doe run d2.csv --scene scene.yaml --map NP=materials.0.density*1000
+          --map AV=scene.thermo_interval --exe "$WORK/fake_sim.sh" --out camp)
 check "run campaign" "$SEEDDEM" "${run_args[@]}"
 [ "$(grep -vc '^#' camp/results.csv)" -eq 12 ] && e2e_pass "results: 11 points" || e2e_fail "results: 11 points"
 [ "$(sort -u camp/seeds.txt | wc -l)" -eq 11 ] && e2e_pass "each point its own seed" || e2e_fail "seeds"
@@ -86,5 +89,19 @@ grep -q '^#SBATCH --array=2,7$' job.sh && grep -q -- '--point "${SLURM_ARRAY_TAS
 SLURM_ARRAY_TASK_ID=7 bash job.sh >/dev/null 2>&1 && [ -f camp/point_007/summary.json ] \
   && e2e_pass "slurm task runs its point" || e2e_fail "slurm task"
 exit_code_is "unmapped factor -> 2" 2 "$SEEDDEM" doe run d2.csv --scene s.yaml --map NP=a.b --exe "$WORK/fake_sim.sh"
+# A --map to a key the scene does not have: exit 2 naming the point and the
+# key, nothing launched, no SLURM array written (issue 25: all points used
+# to launch and fail, and --slurm wrote the array with exit 0).
+bad_map=(doe run d2.csv --scene scene.yaml --map NP=suction.pressure*1000
+         --map AV=scene.thermo_interval --exe "$WORK/fake_sim.sh" --out camp_bad)
+exit_code_is "a --map to a missing key -> 2" 2 "$SEEDDEM" "${bad_map[@]}"
+grep -q "design point 1 is not a valid scene.*suction" out.txt && [ ! -e camp_bad/seeds.txt ] &&
+  e2e_pass "the missing key is named, no point ran" || e2e_fail "missing key" "$(tail -3 out.txt)"
+exit_code_is "the same with --slurm -> 2" 2 "$SEEDDEM" "${bad_map[@]}" --slurm bad_job.sh
+[ ! -e bad_job.sh ] && e2e_pass "no SLURM array written for an invalid campaign" ||
+  e2e_fail "a SLURM array was written"
+# A value out of range at a corner of the design (density -500 kg/m3).
+exit_code_is "a design corner out of range -> 2" 2 "$SEEDDEM" doe run d2.csv --scene scene.yaml \
+  --map NP=materials.0.density*-1000 --map AV=scene.thermo_interval --exe "$WORK/fake_sim.sh" --out camp_neg
 
 e2e_finish

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "analysis/doe_optimize.hpp"
 
@@ -160,4 +161,53 @@ TEST(DoeOptimize, BadInput) {
   EXPECT_THROW(sa::optimize_response_surfaces(fits, options), sa::DoeInputError);
   EXPECT_THROW(sa::parse_goal("maybe"), sa::DoeInputError);
   EXPECT_THROW(sa::optimize_response_surfaces({}, paper_constraints()), sa::DoeInputError);
+}
+
+TEST(DoeOptimize, ThreeFreeFactorsRunOnTheAutomaticGrid) {
+  // Paper 001's three factors, none fixed: the fixed default of 201 points a
+  // factor was 8.1e6 points and refused (issue 25); the automatic grid keeps
+  // 100 a factor (1e6 points) and the optimum still satisfies the goal.
+  auto fits = paper_fits(false);
+  sa::OptimizeOptions options;
+  options.goals["QI_O"] = sa::parse_goal("max");
+  const auto result = sa::optimize_response_surfaces({fits[0]}, options);
+  EXPECT_EQ(result.region.grid_points, 1000000u);
+  EXPECT_GT(result.optimum.predictions.at("QI_O"), 94.0);
+  // An explicit grid too large is still refused.
+  options.grid_points = 201;
+  EXPECT_THROW(sa::optimize_response_surfaces({fits[0]}, options), sa::DoeInputError);
+}
+
+TEST(DoeOptimize, NoGoalIsRefusedNotAnOptimum) {
+  // Without a goal or a constraint every point is as good as any; the first
+  // grid point used to be reported as the optimum.
+  auto fits = paper_fits(false);
+  sa::OptimizeOptions options;
+  options.fixed["CA"] = 60.0;
+  EXPECT_THROW(sa::optimize_response_surfaces(fits, options), sa::DoeInputError);
+  options.goals["MI_O"] = sa::parse_goal("none");
+  EXPECT_THROW(sa::optimize_response_surfaces(fits, options), sa::DoeInputError);
+}
+
+TEST(DoeOptimize, APredictionOutsideTheObservedRangeIsFlagged) {
+  // Minimising MI_O over the design range drives the quadratic below every
+  // observed miss index (0.54 % against the runs' 2.78 .. 22.78 %; the issue
+  // saw -1.67 % from another search space):
+  // the result carries a warning naming the response; maximising QI_O at
+  // the design centre's AV and CA stays inside and carries none.
+  auto fits = paper_fits(false);
+  sa::OptimizeOptions options;
+  options.goals["MI_O"] = sa::parse_goal("min");
+  const auto low = sa::optimize_response_surfaces({fits[1]}, options);
+  const double mi = low.optimum.predictions.at("MI_O");
+  std::printf("[measured] min MI_O prediction %.3f %% (observed %.2f .. %.2f)\n", mi,
+              fits[1].observed_min, fits[1].observed_max);
+  ASSERT_LT(mi, fits[1].observed_min);
+  ASSERT_EQ(low.warnings.size(), 1u);
+  EXPECT_NE(low.warnings[0].find("MI_O"), std::string::npos);
+  EXPECT_NE(sa::format_optimize_report(low).find("WARNING: MI_O"), std::string::npos);
+  sa::OptimizeOptions inside;
+  inside.fixed = {{"AV", 2.5}, {"CA", 60.0}};
+  inside.goals["QI_O"] = sa::parse_goal("max");
+  EXPECT_TRUE(sa::optimize_response_surfaces({fits[0]}, inside).warnings.empty());
 }
