@@ -107,11 +107,10 @@ InsertionResult insert_particles(Particles& p, const InsertionSpec& s, std::int6
   const Vec3 lo = s.lo + Vec3::Constant(rmax), hi = s.hi - Vec3::Constant(rmax);
   if ((hi.array() < lo.array()).any())
     throw std::runtime_error("insertion region is smaller than one particle");
+  if (const std::string why = insertion_refusal(s); !why.empty()) throw std::runtime_error(why);
   std::int64_t gid = first_gid;
   if (s.method == InsertionSpec::Method::lattice) {
     const double a = s.spacing > 0 ? s.spacing : 2.2 * rmax;
-    const std::string why = insertion_refusal(s);
-    if (!why.empty()) throw std::runtime_error(why);
     std::array<long long, 3> n;
     for (int d = 0; d < 3; ++d) n[d] = static_cast<long long>(std::floor((hi[d] - lo[d]) / a)) + 1;
     res.capacity = n[0] * n[1] * n[2];
@@ -161,8 +160,6 @@ InsertionResult insert_particles(Particles& p, const InsertionSpec& s, std::int6
     std::unordered_multimap<long long, std::pair<Vec3, double>> grid;
     std::uniform_real_distribution<double> ux(lo.x(), hi.x()), uy(lo.y(), hi.y()),
         uz(lo.z(), hi.z());
-    const std::string why = insertion_refusal(s);
-    if (!why.empty()) throw std::runtime_error(why);
     const long long target = estimate_count(s);
     const long long max_attempts = 200 * std::max<long long>(target, 100);
     res.capacity = max_attempts;

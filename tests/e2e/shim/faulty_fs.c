@@ -122,39 +122,30 @@ ssize_t pwritev(int fd, const struct iovec* iov, int n, off_t off) {
   return real_pwritev(fd, iov, n, off);
 }
 static int wants_write(int flags) { return (flags & (O_WRONLY | O_RDWR | O_CREAT | O_TRUNC)) != 0; }
+/* The mode argument of an open that creates a file (O_CREAT, O_TMPFILE). */
+#define OPEN_MODE(flags, mode)             \
+  mode_t mode = 0;                         \
+  if ((flags) & (O_CREAT | O_TMPFILE)) {   \
+    va_list ap;                            \
+    va_start(ap, flags);                   \
+    mode = va_arg(ap, mode_t);             \
+    va_end(ap);                            \
+  }
 int open(const char* path, int flags, ...) {
   REAL(open);
-  mode_t mode = 0;
-  if (flags & (O_CREAT | O_TMPFILE)) {
-    va_list ap;
-    va_start(ap, flags);
-    mode = va_arg(ap, mode_t);
-    va_end(ap);
-  }
+  OPEN_MODE(flags, mode);
   if (wants_write(flags) && fail_path(path)) return -1;
   return real_open(path, flags, mode);
 }
 int open64(const char* path, int flags, ...) {
   REAL(open64);
-  mode_t mode = 0;
-  if (flags & (O_CREAT | O_TMPFILE)) {
-    va_list ap;
-    va_start(ap, flags);
-    mode = va_arg(ap, mode_t);
-    va_end(ap);
-  }
+  OPEN_MODE(flags, mode);
   if (wants_write(flags) && fail_path(path)) return -1;
   return real_open64(path, flags, mode);
 }
 int openat(int dirfd, const char* path, int flags, ...) {
   REAL(openat);
-  mode_t mode = 0;
-  if (flags & (O_CREAT | O_TMPFILE)) {
-    va_list ap;
-    va_start(ap, flags);
-    mode = va_arg(ap, mode_t);
-    va_end(ap);
-  }
+  OPEN_MODE(flags, mode);
   if (wants_write(flags) && (path[0] == '/' || dirfd == AT_FDCWD) && fail_path(path)) return -1;
   return real_openat(dirfd, path, flags, mode);
 }
