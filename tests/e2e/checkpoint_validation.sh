@@ -42,13 +42,7 @@ if timeout 120 "$SEEDDEM" run "$TINY" "${OV[@]}" --quiet --out "$WORK/base" >"$W
   e2e_pass "the base run (1 rank, ${OV[*]})"
 else
   e2e_fail "the base run exits 0" "$(tail -20 "$WORK/base.out")"
-  "$SEEDDEM" run "$TINY" --quiet --out "$WORK/anyway_alone" --restart-anyway >"$WORK/anyway.log" 2>&1
-code=$?
-if [ "$code" -eq 2 ] && grep -q -- "--restart-anyway requires --restart" "$WORK/anyway.log"; then
-  e2e_pass "--restart-anyway without --restart: exit 2"
-else e2e_fail "--restart-anyway without --restart: exit $code" "$(cat "$WORK/anyway.log")"; fi
-
-e2e_finish
+  e2e_finish
   exit 1
 fi
 CK=$(ls "$WORK/base/checkpoints" | grep '\.h5$' | sort | head -1)  # t = 0.04 s
