@@ -4,11 +4,22 @@
 // bug cannot cancel itself out).
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <unistd.h>
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
 namespace seeddem::test {
+
+// An empty folder of its own for one test (prefix, test name, process id).
+inline std::filesystem::path fresh_dir(const std::string& prefix, const std::string& name) {
+  const std::filesystem::path d = std::filesystem::temp_directory_path() /
+                                  (prefix + "_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
 
 inline std::string attr_string(hid_t loc, const char* name) {
   const hid_t a = H5Aopen(loc, name, H5P_DEFAULT);

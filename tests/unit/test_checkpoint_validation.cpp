@@ -15,6 +15,7 @@
 #include <functional>
 #include <limits>
 
+#include "h5_test_util.hpp"
 #include "io/checkpoint_validation.hpp"
 #include "io/hdf5_output.hpp"
 #include "io/restart_identity.hpp"
@@ -24,13 +25,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("seeddem_ckval_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return test::fresh_dir("seeddem_ckval", name); }
 
 // 12 spheres resting on a floor (contacts: wall springs) and on each other.
 std::unique_ptr<Simulation> resting_sim() {

@@ -24,13 +24,7 @@ using test::read_all;
 
 namespace fs = std::filesystem;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("seeddem_h5_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return test::fresh_dir("seeddem_h5", name); }
 
 // 40 particles in a 4 x 10 lattice, inserted in a shuffled gid order, so a
 // writer that forgot to sort by gid fails; gid 7 missing (a lost particle).
