@@ -56,7 +56,9 @@ def main():
                   f"{100 * (listed - cert - searches) / listed:.1f} %, proved apart by the last normal "
                   f"{100 * cert / listed:.1f} %, searched {100 * searches / listed:.1f} % "
                   f"({c['ellipsoid_newton_steps_per_search']:.2f} Newton steps each)")
-        print(f"wall time {c['wall_time_s']:.2f} s, {c['steps']} steps (cumulative), dt {c['dt_s']:.4g} s")
+        seg_s, seg_n = c.get("segment_wall_time_s", c["wall_time_s"]), c.get("segment_steps", c["steps"])
+        print(f"window: wall time {seg_s:.2f} s (guards {c.get('guard_time_s', 0):.2f} s), {seg_n} steps, "
+              f"dt {c['dt_s']:.4g} s, {1e6 * seg_s / (seg_n * c['particles']):.3f} us per body-step")
 
 
 if __name__ == "__main__":

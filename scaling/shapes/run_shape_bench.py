@@ -122,10 +122,17 @@ def main():
                 c, m = s["cost"], s["metrics"]
                 steps = round((t_end - SETTLE_T) / c["dt_s"])
                 bodies = c["particles"]
-                busy = c["wall_time_s"] - c.get("output_time_s", 0.0)
+                # This segment's wall time (the window): since session 10,
+                # wall_time_s of a restarted run is the whole run's, settling
+                # included (summary.json "cost"); output_time_s is the segment's.
+                wall = c.get("segment_wall_time_s", c["wall_time_s"])
+                if c.get("segments", 1) > 1 and "segment_wall_time_s" not in c:
+                    sys.exit("run_shape_bench: summary.json has no segment_wall_time_s")
+                busy = wall - c.get("output_time_s", 0.0)
                 row = dict(exe=exe, exe_index=ei, variant=v, repeat=rep, ranks=args.ranks,
                            load_start=la, bodies=bodies, dt_s=c["dt_s"], window_steps=steps,
-                           wall_s=c["wall_time_s"], output_s=c.get("output_time_s", 0.0),
+                           wall_s=wall, output_s=c.get("output_time_s", 0.0),
+                           guard_s=c.get("guard_time_s", ""),
                            us_per_body_step=1e6 * busy / (steps * bodies),
                            s_per_sim_s_per_1000=busy / (t_end - SETTLE_T) / (bodies / 1000.0),
                            newton_per_search=c.get("ellipsoid_newton_steps_per_search", ""),
