@@ -590,6 +590,7 @@ int run_command(const RunOptions& opt) {
   const StepCounters& sc = sim.counters();
   const long long ell_listed = sim.decomposition().sum(sc.ellipsoid_listed_pairs),
                   ell_certificates = sim.decomposition().sum(sc.ellipsoid_certificates),
+                  ell_skipped = sim.decomposition().sum(sc.ellipsoid_certificates_skipped),
                   ell_searches = sim.decomposition().sum(sc.ellipsoid_searches),
                   ell_steps = sim.decomposition().sum(sc.ellipsoid_newton_steps),
                   ell_failures = sim.decomposition().sum(sc.ellipsoid_search_failures);
@@ -647,6 +648,7 @@ int run_command(const RunOptions& opt) {
       // This run's (since its start or restart) ellipsoid contact searches.
       j["cost"]["ellipsoid_listed_pair_evaluations"] = ell_listed;
       j["cost"]["ellipsoid_pairs_proved_apart_by_last_normal"] = ell_certificates;
+      j["cost"]["ellipsoid_certificates_skipped_by_motion_bound"] = ell_skipped;
       j["cost"]["ellipsoid_contact_searches"] = ell_searches;
       j["cost"]["ellipsoid_newton_steps_per_search"] =
           ell_searches > 0 ? static_cast<double>(ell_steps) / ell_searches : 0.0;

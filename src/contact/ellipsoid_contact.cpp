@@ -66,13 +66,6 @@ double value(const Problem& p, const Vec3& n) {
   return F;
 }
 
-struct Solve {
-  Vec3 n;
-  double F;
-  int iters = 0;
-  bool converged = false;
-};
-
 // One body's term sqrt(n^T M n) of F at n: M n, q = n^T M n and 1/f.
 struct NormTerm {
   Vec3 Mn;
@@ -86,6 +79,15 @@ inline NormTerm norm_term(const Mat3& M, const Vec3& n) {
   t.inv_q = t.inv_f * t.inv_f;
   return t;
 }
+inline NormTerm no_term() { return {Vec3::Zero(), 0.0, 0.0, 0.0}; }
+
+struct Solve {
+  Vec3 n;
+  double F;
+  int iters = 0;
+  bool converged = false;
+  NormTerm ta, tb;  // the terms at n (the support points and curvature reuse them)
+};
 // u^T Hess(sqrt(n^T M n)) v = (u^T M v - (u.Mn)(v.Mn) / q) / f, for the
 // tangent vectors u, v (Mv given): no 3 x 3 Hessian is formed.
 inline double hess_uv(const NormTerm& t, const Vec3& u, const Vec3& v, const Vec3& Mv) {
@@ -110,18 +112,22 @@ Solve minimise(const Problem& p, const Vec3& n0) {
   Solve r;
   Vec3 n = n0.normalized();
   if (p.axis) n = (n - n.dot(*p.axis) * *p.axis).normalized();
-  double F = value(p, n);
+  // The terms at n serve F, the gradient and the Hessian of one iteration
+  // (one M n and one square root per body and iterate).
+  NormTerm ta = norm_term(*p.Ma, n), tb = p.Mb ? norm_term(*p.Mb, n) : no_term();
+  double F = ta.f + tb.f - n.dot(p.d);
   const double gtol = kGradTol * p.scale;
-  if (p.stop_apart && F < 0) {
-    r.n = n, r.F = F, r.converged = true;
+  auto done = [&] {
+    r.n = n, r.F = F, r.ta = ta, r.tb = tb;
     return r;
+  };
+  if (p.stop_apart && F < 0) {
+    r.converged = true;
+    return done();
   }
   for (int it = 0; it < kMaxIter; ++it) {
-    const NormTerm ta = norm_term(*p.Ma, n);
-    NormTerm tb{Vec3::Zero(), 0.0, 0.0, 0.0};
-    if (p.Mb) tb = norm_term(*p.Mb, n);
     const Vec3 g = ta.Mn * ta.inv_f + tb.Mn * tb.inv_f - p.d;
-    const double Fh = ta.f + tb.f - n.dot(p.d);
+    const double Fh = F;
     Vec3 step;
     bool newton = true;
     if (p.axis) {
@@ -182,12 +188,15 @@ Solve minimise(const Problem& p, const Vec3& n0) {
     // Backtracking: accept a step that does not increase F beyond rounding.
     Vec3 nn;
     double Fn = F;
+    NormTerm tan = ta, tbn = tb;
     bool accepted = false;
     for (int k = 0; k < 40; ++k) {
       nn = n + step;
       nn *= 1.0 / nn.norm();
       if (p.axis) nn = (nn - nn.dot(*p.axis) * *p.axis).normalized();
-      Fn = value(p, nn);
+      tan = norm_term(*p.Ma, nn);
+      if (p.Mb) tbn = norm_term(*p.Mb, nn);
+      Fn = tan.f + tbn.f - nn.dot(p.d);
       if (Fn <= F + 1e-15 * p.scale) {
         accepted = true;
         break;
@@ -202,6 +211,8 @@ Solve minimise(const Problem& p, const Vec3& n0) {
     }
     n = nn;
     F = Fn;
+    ta = tan;
+    tb = tbn;
     if (p.stop_apart && F < 0) {
       r.converged = true;
       break;
@@ -212,9 +223,7 @@ Solve minimise(const Problem& p, const Vec3& n0) {
       break;
     }
   }
-  r.n = n;
-  r.F = F;
-  return r;
+  return done();
 }
 
 // Starts the iteration from the best of the given directions, then, if the
@@ -255,9 +264,14 @@ Solve solve(const Problem& p, const Vec3* starts, int nstarts, const Mat3* Ra, c
 // K on the tangent plane normal to n: 1/sqrt(det(T^T K T)). The curvature
 // tensor of an ellipsoid at the point with outward normal m is h(m) M^{-1}
 // restricted to the tangent plane (second fundamental form of x^T M^-1 x = 1).
-double equivalent_radius(const Mat3& K, const Vec3& n) {
-  const Vec3 t1 = any_perpendicular(n), t2 = n.cross(t1);
-  const double a = t1.dot(K * t1), b = t1.dot(K * t2), c = t2.dot(K * t2);
+// For K = fa Ka + fb Kb (a pair's two curvature tensors, symmetric), on the
+// square-root-free tangent basis, without forming K.
+double equivalent_radius(const Mat3& Ka, double fa, const Mat3& Kb, double fb, const Vec3& n) {
+  Vec3 t1, t2;
+  tangent_basis(n, t1, t2);
+  const Vec3 Ka1 = Ka * t1, Ka2 = Ka * t2, Kb1 = Kb * t1, Kb2 = Kb * t2;
+  const double a = fa * t1.dot(Ka1) + fb * t1.dot(Kb1), b = fa * t1.dot(Ka2) + fb * t1.dot(Kb2),
+               c = fa * t2.dot(Ka2) + fb * t2.dot(Kb2);
   const double det = a * c - b * b;
   return det > 0 ? 1.0 / std::sqrt(det) : 0.0;
 }
@@ -397,11 +411,10 @@ EllipsoidContact ellipsoid_ellipsoid(const EllipsoidFrame& a, const EllipsoidFra
   out.iterations = iters;
   if (warm) *warm = n;
   if (!exact_gap && !out.touching) return out;  // apart: no geometry needed
-  const Vec3 Man = a.M * n, Mbn = b.M * n;
-  const double fa = std::sqrt(n.dot(Man)), fb = std::sqrt(n.dot(Mbn));
-  out.point = 0.5 * ((a.center - Man / fa) + (b.center + Mbn / fb));
-  const Mat3 K = fa * a.M_inv + fb * b.M_inv;
-  out.r_eff = equivalent_radius(K, n);
+  // The support points and curvatures from the solve's terms at n.
+  const double fa = r.ta.f, fb = r.tb.f;
+  out.point = 0.5 * ((a.center - r.ta.Mn * r.ta.inv_f) + (b.center + r.tb.Mn * r.tb.inv_f));
+  out.r_eff = equivalent_radius(a.M_inv, fa, b.M_inv, fb, n);
   return out;
 }
 

@@ -303,6 +303,14 @@ void Simulation::rebuild() {
         if (const HistoryRecord* r =
                 store.find_record(cp.gid[pairs_.first[k]], cp.gid[pairs_.second[k]]))
           pair_warm_[k] = r->normal;
+    // Motion bounds restart from this pose; no pair is proved apart yet.
+    ell_xref_.assign(cp.x.begin(), cp.x.end());
+    ell_qref_.assign(cp.q.begin(), cp.q.end());
+    ell_motion_.assign(cp.size(), 0.0);
+    pair_clear_.assign(pairs_.size(), -1.0);
+    ell_overlap_.assign(pairs_.size(), 0.0);
+    ell_reff_.assign(pairs_.size(), 0.0);
+    ell_cache_valid_ = false;
   }
   build_wall_candidates();
   x_at_build_.assign(cp.x.begin(), cp.x.begin() + cp.n_local);
@@ -443,6 +451,7 @@ void Simulation::step() {
   }
   ++step_;
   time_ += dt;
+  ell_cache_valid_ = false;  // the bodies have moved
   update_walls();
   if (needs_rebuild(dp2)) {
     rebuild();
@@ -862,7 +871,7 @@ double Simulation::max_overlap_ratio() const {
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     if (!pairs_.touching[k]) continue;
     const int a = pairs_.first[k], b = pairs_.second[k];
-    const double ov = pair_overlap(p, a, b, nullptr);
+    const double ov = pair_overlap(p, k, nullptr);
     // Relative to the smaller body's smallest semi-axis (sphere: radius).
     auto size = [&](int i) {
       return is_ellipsoid(p, i) ? shapes.shapes[p.shape[i]].axes.minCoeff() : p.radius[i];
@@ -879,9 +888,18 @@ double Simulation::max_overlap_ratio() const {
   return decomp_->max(m);
 }
 
-double Simulation::pair_overlap(const Particles& p, int a, int b, double* r_eff) const {
+double Simulation::pair_overlap(const Particles& p, std::size_t k, double* r_eff) const {
+  const int a = pairs_.first[k], b = pairs_.second[k];
   if (is_ellipsoid(p, a) || is_ellipsoid(p, b)) {
-    const EllipsoidContact c = ellipsoid_ellipsoid(entry_ellipsoid(p, a), entry_ellipsoid(p, b));
+    if (ell_cache_valid_) {  // this pose's force evaluation found it (touching pairs only)
+      if (r_eff) *r_eff = ell_reff_[k];
+      return ell_overlap_[k];
+    }
+    // Otherwise the exact search, from the pair's last normal.
+    Vec3 warm = pair_warm_[k];
+    const EllipsoidContact c =
+        ellipsoid_ellipsoid(ellipsoid_frame(entry_ellipsoid(p, a)),
+                            ellipsoid_frame(entry_ellipsoid(p, b)), &warm, true);
     if (r_eff) *r_eff = c.r_eff;
     return c.overlap;
   }
@@ -916,7 +934,7 @@ double Simulation::elastic_energy() const {
     const int low = p.gid[a] < p.gid[b] ? a : b;
     if (static_cast<std::size_t>(low) >= p.n_local) continue;  // counted by its owner
     double R = 0.0;
-    const double ov = pair_overlap(p, a, b, &R);
+    const double ov = pair_overlap(p, k, &R);
     if (ov <= 0) continue;
     const auto& c = materials_.coeff(p.material[a], p.material[b]);
     // Normal Hertz potential + the tangential spring's 1/2 S_t |xi|^2.

@@ -93,6 +93,8 @@ struct StepCounters {
   // limit (the best normal found is used; warned once, summary.json).
   long long ellipsoid_listed_pairs = 0;  // listed pairs with an ellipsoid, summed over steps
   long long ellipsoid_certificates = 0;  // pairs proved apart by the last normal alone
+  long long ellipsoid_certificates_skipped =
+      0;  // of them, by its earlier proof and the motion bound
   long long ellipsoid_searches = 0;
   long long ellipsoid_newton_steps = 0;
   long long ellipsoid_search_failures = 0;
@@ -116,6 +118,9 @@ class Simulation {
   double time() const { return time_; }
   long long step_count() const { return step_; }
   const StepCounters& counters() const { return counters_; }
+  // Tests: evaluate every ellipsoid certificate (no motion-bounded skip);
+  // the results must be the same bits either way.
+  void set_ellipsoid_certificate_skip(bool on) { ell_skip_ = on; }
   // True when setup() enabled the overlapped halo (cfg overlap_halo on a
   // sphere scene on several ranks).
   bool overlapping_halo() const { return overlap_halo_; }
@@ -218,6 +223,26 @@ class Simulation {
   // per step before the pair loop, reused by every pair and wall contact.
   std::vector<EllipsoidFrame> ell_frame_;
   std::vector<Sym3> ell_msym_;  // the frames' M, compact: the certificate reads only it
+  // Motion-bounded certificates. ell_motion_[i] bounds how far any surface
+  // point of entry i has moved since the last list rebuild (translation
+  // plus the chord 2 r_max sin(theta / 2) of its rotation, from the pose at
+  // the rebuild, ell_xref_ / ell_qref_). A pair proved apart by its last
+  // normal with gap s stays apart while the two bodies' surfaces have moved
+  // by less than s; pair_clear_[k] = s / 2 - motion_a - motion_b at the
+  // proof, so the certificate is skipped while motion_a + motion_b is below
+  // it (the skip implies the certificate would pass: results are bitwise
+  // those of evaluating it; reset at every rebuild, not checkpointed).
+  std::vector<Vec3> ell_xref_;
+  std::vector<Quat> ell_qref_;
+  std::vector<double> ell_motion_;
+  std::vector<double> pair_clear_;
+  bool ell_skip_ = true;
+  // The touching ellipsoid pairs' overlap and R* at the last force
+  // evaluation, valid while no body has moved and the list is the same
+  // (cleared by the drift and by rebuilds): the diagnostics read them
+  // instead of searching again.
+  std::vector<double> ell_overlap_, ell_reff_;
+  bool ell_cache_valid_ = false;
   Particles sub_;
   std::vector<int> sub_body_;     // body (local index) of each entry
   std::vector<Vec3> sub_offset_;  // body-frame offset of each entry
@@ -266,7 +291,7 @@ class Simulation {
   bool ellipsoid_facet_hit(const EllipsoidFrame& e, const Particles& cp, int i, const Wall& wall,
                            const Facet& f, WallHit& hit) const;
   // Overlap and R* of a listed pair / wall candidate, any shape (diagnostics).
-  double pair_overlap(const Particles& cp, int a, int b, double* r_eff) const;
+  double pair_overlap(const Particles& cp, std::size_t k, double* r_eff) const;
 
   void update_walls();
   bool needs_rebuild(double max_disp2);

@@ -50,6 +50,20 @@ void Simulation::update_ellipsoid_frames() {
     }
     ell_msym_[i] = sym3(f.M);
   }
+  // Motion since the last rebuild, bounded over every surface point:
+  // |x - x_ref| plus, for a turning ellipsoid, the chord 2 r_max sin(theta/2)
+  // of its rotation since then (sin(theta/2) = |vec(q_ref^-1 q)|, exact for
+  // unit quaternions; a ball's surface does not move when it turns).
+  for (std::size_t i = 0; i < n; ++i) {
+    double m = (p.x[i] - ell_xref_[i]).norm();
+    if (is_ellipsoid(p, static_cast<int>(i))) {
+      const Quat& q0 = ell_qref_[i];
+      const Quat& q1 = p.q[i];
+      const Vec3 rel = q0.w() * q1.vec() - q1.w() * q0.vec() - q0.vec().cross(q1.vec());
+      m += 2.0 * ell_frame_[i].r_max * rel.norm();
+    }
+    ell_motion_[i] = m;
+  }
 }
 
 void Simulation::count_search(const EllipsoidContact& c, std::int64_t gid_a, std::int64_t gid_b) {
@@ -96,13 +110,28 @@ void Simulation::pair_forces_ellipsoids() {
       // Inside the bounding spheres. Most such pairs of a bed are
       // neighbours, not contacts (5.6 of 6.6 a body in the vibrated bed),
       // and the last normal, still separating, proves it exactly with one
-      // support evaluation: s(w) = w.d - h_a(w) - h_b(w) > 0.
-      if (warm.squaredNorm() > 0.25 && separates(warm.dot(d), quadratic_form(ell_msym_[a], warm),
-                                                 quadratic_form(ell_msym_[b], warm))) {
+      // support evaluation: s(w) = w.d - h_a(w) - h_b(w) > 0. Once proved
+      // with gap s, the pair stays apart along the same normal while the
+      // two surfaces have moved by less than s (ell_motion_): no evaluation
+      // until then (half the gap is kept as the margin, so the skip implies
+      // the evaluation would prove it too, rounding included).
+      const double moved = ell_motion_[a] + ell_motion_[b];
+      double qa, qb, wd;
+      if (moved < pair_clear_[k] && ell_skip_) {
+        ++counters_.ellipsoid_certificates;
+        ++counters_.ellipsoid_certificates_skipped;
+      } else if (warm.squaredNorm() > 0.25 &&
+                 separates(wd = warm.dot(d), qa = quadratic_form(ell_msym_[a], warm),
+                           qb = quadratic_form(ell_msym_[b], warm))) {
         ++counters_.ellipsoid_certificates;  // apart: c stays "not touching"
+        const double gap = (wd - std::sqrt(qa) - std::sqrt(qb)) / warm.norm();
+        // Below a nanometre-scale gap (rounding of the bounds) no skip.
+        pair_clear_[k] = gap > 1e-6 * rsum ? 0.5 * gap - moved : -1.0;
       } else {
         // Otherwise the search, from the last normal; it returns at the
-        // first separating direction (exact_gap = false).
+        // first separating direction (exact_gap = false). It changes the
+        // normal, so an earlier proof no longer stands for the certificate.
+        pair_clear_[k] = -1.0;
         c = ellipsoid_ellipsoid(ell_frame_[a], ell_frame_[b], &warm, false);
         count_search(c, p.gid[a], p.gid[b]);
       }
@@ -111,6 +140,7 @@ void Simulation::pair_forces_ellipsoids() {
       // so the pair's state depends on its trajectory only (not on when
       // the lists were rebuilt: restarts continue bit for bit).
       warm.setZero();
+      pair_clear_[k] = -1.0;
     }
     if (!c.touching || c.overlap <= 0.0) {
       if (pairs_.touching[k]) {
@@ -122,6 +152,8 @@ void Simulation::pair_forces_ellipsoids() {
     }
     counters_.contacts_started += pairs_.touching[k] == 0;
     pairs_.touching[k] = 1;
+    ell_overlap_[k] = c.overlap;  // for the diagnostics at this pose
+    ell_reff_[k] = c.r_eff;
     ContactGeometry g;
     g.normal = c.normal;  // from b towards a (a has the lower gid)
     g.overlap = c.overlap;
@@ -147,6 +179,7 @@ void Simulation::pair_forces_ellipsoids() {
       p.torque[b] += -arm_b.cross(r.force) + r.rolling_torque_b;
     }
   }
+  ell_cache_valid_ = true;
 }
 
 bool Simulation::ellipsoid_facet_hit(const EllipsoidFrame& world, const Particles& cp, int i,

@@ -209,5 +209,57 @@ TEST(EllipsoidEngine, CollisionsConserveMomentumAndEnergy) {
   }
 }
 
+// The motion-bounded certificate skip (simulation.hpp, pair_clear_) is an
+// exact shortcut: a pile of rice ellipsoids poured into a walled box runs to
+// the same bits with it and without it, and the skip is taken for most of
+// the certificates (measured: see the printout).
+TEST(EllipsoidEngine, CertificateSkipGivesTheSameBits) {
+  auto run = [](bool skip, long long* skipped, long long* certified) {
+    const auto mats = test::two_materials(kSeed, kSteel, 0.5, 0.5);
+    auto sim = test::make_sim(mats, 0.2 * rayleigh(kRice.minCoeff(), kSeed), Vec3(0, 0, -9.81), 0.1,
+                              0.5e-3);
+    add_ellipsoid_shape(*sim, kRice);
+    sim->walls.push_back(test::plane_wall(Vec3::Zero(), Vec3::UnitZ()));
+    for (int d = 0; d < 2; ++d)
+      for (double sgn : {1.0, -1.0}) {
+        Vec3 n = Vec3::Zero();
+        n[d] = -sgn;
+        sim->walls.push_back(test::plane_wall(sgn * 13e-3 * Vec3::Unit(d), n));
+      }
+    sim->set_ellipsoid_certificate_skip(skip);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    int gid = 0;
+    for (int iz = 0; iz < 4; ++iz)
+      for (int iy = 0; iy < 4; ++iy)
+        for (int ix = 0; ix < 4; ++ix)
+          add_ellipsoid(*sim, gid++, Vec3((ix - 1.5) * 6e-3, (iy - 1.5) * 6e-3, 4e-3 + iz * 6e-3),
+                        Quat(u(rng), u(rng), u(rng), u(rng)).normalized(),
+                        0.05 * Vec3(u(rng), u(rng), u(rng)), 20 * Vec3(u(rng), u(rng), u(rng)));
+    sim->setup();
+    for (int s = 0; s < 6000; ++s) sim->step();
+    *skipped = sim->counters().ellipsoid_certificates_skipped;
+    *certified = sim->counters().ellipsoid_certificates;
+    std::vector<double> state;
+    const Particles& p = sim->particles;
+    for (std::size_t i = 0; i < p.n_local; ++i) {
+      for (int d = 0; d < 3; ++d) state.push_back(p.x[i][d]), state.push_back(p.v[i][d]);
+      for (int d = 0; d < 4; ++d) state.push_back(p.q[i].coeffs()[d]);
+    }
+    state.push_back(sim->elastic_energy());
+    return state;
+  };
+  long long skipped_on = 0, cert_on = 0, skipped_off = 0, cert_off = 0;
+  const std::vector<double> with = run(true, &skipped_on, &cert_on);
+  const std::vector<double> without = run(false, &skipped_off, &cert_off);
+  std::printf("[measured] certificates %lld, of them skipped by the motion bound %lld (%.1f %%)\n",
+              cert_on, skipped_on, 100.0 * skipped_on / std::max(1LL, cert_on));
+  EXPECT_EQ(skipped_off, 0);
+  EXPECT_EQ(cert_on, cert_off);  // the same pairs proved apart, with or without the skip
+  EXPECT_GT(skipped_on, cert_on / 2);
+  ASSERT_EQ(with.size(), without.size());
+  for (std::size_t k = 0; k < with.size(); ++k) ASSERT_EQ(with[k], without[k]) << "entry " << k;
+}
+
 }  // namespace
 }  // namespace seeddem
