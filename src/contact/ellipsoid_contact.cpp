@@ -264,14 +264,19 @@ Solve solve(const Problem& p, const Vec3* starts, int nstarts, const Mat3* Ra, c
 // K on the tangent plane normal to n: 1/sqrt(det(T^T K T)). The curvature
 // tensor of an ellipsoid at the point with outward normal m is h(m) M^{-1}
 // restricted to the tangent plane (second fundamental form of x^T M^-1 x = 1).
-// For K = fa Ka + fb Kb (a pair's two curvature tensors, symmetric), on the
-// square-root-free tangent basis, without forming K.
-double equivalent_radius(const Mat3& Ka, double fa, const Mat3& Kb, double fb, const Vec3& n) {
+// For K = fa M_a^-1 + fb M_b^-1 (the pair's two curvature tensors), on the
+// square-root-free tangent basis, without forming K: with u = R^T t,
+// t^T M^-1 t' = sum_k u_k u'_k / axes_k^2.
+double equivalent_radius(const EllipsoidFrame& A, double fa, const EllipsoidFrame& B, double fb,
+                         const Vec3& n) {
   Vec3 t1, t2;
   tangent_basis(n, t1, t2);
-  const Vec3 Ka1 = Ka * t1, Ka2 = Ka * t2, Kb1 = Kb * t1, Kb2 = Kb * t2;
-  const double a = fa * t1.dot(Ka1) + fb * t1.dot(Kb1), b = fa * t1.dot(Ka2) + fb * t1.dot(Kb2),
-               c = fa * t2.dot(Ka2) + fb * t2.dot(Kb2);
+  const Vec3 ua1 = A.R.transpose() * t1, ua2 = A.R.transpose() * t2;
+  const Vec3 ub1 = B.R.transpose() * t1, ub2 = B.R.transpose() * t2;
+  const Vec3 wa = fa * A.inv_axes2, wb = fb * B.inv_axes2;
+  const double a = ua1.cwiseProduct(ua1).dot(wa) + ub1.cwiseProduct(ub1).dot(wb),
+               b = ua1.cwiseProduct(ua2).dot(wa) + ub1.cwiseProduct(ub2).dot(wb),
+               c = ua2.cwiseProduct(ua2).dot(wa) + ub2.cwiseProduct(ub2).dot(wb);
   const double det = a * c - b * b;
   return det > 0 ? 1.0 / std::sqrt(det) : 0.0;
 }
@@ -317,14 +322,13 @@ EllipsoidFrame ellipsoid_frame(const Ellipsoid& e) {
   f.center = e.center;
   f.R = rotation(e.q);
   f.axes = e.axes;
-  // M = sum_k a_k^2 r_k r_k^T (r_k: the columns of R), M^-1 with a_k^-2:
-  // symmetric, so 6 entries each.
-  const Vec3 a2 = e.axes.cwiseProduct(e.axes), ia2 = a2.cwiseInverse();
+  // M = sum_k a_k^2 r_k r_k^T (r_k: the columns of R): symmetric, 6 entries.
+  const Vec3 a2 = e.axes.cwiseProduct(e.axes);
+  f.inv_axes2 = a2.cwiseInverse();
   for (int i = 0; i < 3; ++i)
     for (int j = i; j < 3; ++j) {
       const Vec3 rr = f.R.row(i).transpose().cwiseProduct(f.R.row(j).transpose());
       f.M(i, j) = f.M(j, i) = rr.dot(a2);
-      f.M_inv(i, j) = f.M_inv(j, i) = rr.dot(ia2);
     }
   f.r_max = e.axes.maxCoeff();
   f.abc = e.axes.prod();
@@ -336,7 +340,6 @@ EllipsoidFrame ellipsoid_frame_in(const EllipsoidFrame& f, const Mat3& Rt, const
   g.center = Rt * (f.center - origin);
   g.R = Rt * f.R;
   g.M = Rt * f.M * Rt.transpose();
-  g.M_inv = Rt * f.M_inv * Rt.transpose();
   return g;
 }
 
@@ -414,7 +417,7 @@ EllipsoidContact ellipsoid_ellipsoid(const EllipsoidFrame& a, const EllipsoidFra
   // The support points and curvatures from the solve's terms at n.
   const double fa = r.ta.f, fb = r.tb.f;
   out.point = 0.5 * ((a.center - r.ta.Mn * r.ta.inv_f) + (b.center + r.tb.Mn * r.tb.inv_f));
-  out.r_eff = equivalent_radius(a.M_inv, fa, b.M_inv, fb, n);
+  out.r_eff = equivalent_radius(a, fa, b, fb, n);
   return out;
 }
 

@@ -24,12 +24,15 @@ struct Ellipsoid {
 
 // An ellipsoid with its per-step matrices, computed once per body and step
 // so that every pair and wall contact of the body reuses them (the pair loop
-// needs M and M^-1 only, never the quaternion). ellipsoid_frame() builds it.
+// needs M, and R for the curvature of a contact, never the quaternion).
+// ellipsoid_frame() builds it.
 struct EllipsoidFrame {
   Vec3 center = Vec3::Zero();
-  Mat3 R = Mat3::Identity();      // body -> world rotation
-  Mat3 M = Mat3::Identity();      // R diag(axes^2) R^T: support function sqrt(n^T M n)
-  Mat3 M_inv = Mat3::Identity();  // R diag(axes^-2) R^T: curvature tensor at the surface
+  Mat3 R = Mat3::Identity();  // body -> world rotation
+  Mat3 M = Mat3::Identity();  // R diag(axes^2) R^T: support function sqrt(n^T M n)
+  // The curvature tensor at the surface, M^-1 = R diag(axes^-2) R^T, is
+  // not formed: only touching pairs need it, from R and axes^-2.
+  Vec3 inv_axes2 = Vec3::Ones();
   Vec3 axes = Vec3::Ones();
   double r_max = 1;  // largest semi-axis (bounding radius)
   double abc = 1;    // axes product (Gaussian curvature radius a b c / n^T M n)

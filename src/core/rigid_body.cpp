@@ -1,5 +1,6 @@
 #include "core/rigid_body.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -78,6 +79,103 @@ void free_rotate(Quat& q, const Vec3& L_world, const Vec3& inv_I, double dt) {
   axis_flow(1, h, inv_I, q, Lb);
   axis_flow(0, h, inv_I, q, Lb);
   q.normalize();
+}
+
+namespace {
+// Lane arrays of a batch: w, the vector part and the body momentum.
+struct RotLanes {
+  double w[kRotateBatch], v[3][kRotateBatch], lb[3][kRotateBatch], ii[3][kRotateBatch];
+};
+
+// v + 2 w (u x v) + 2 u x (u x v) for unit (w, u), lane by lane; sign = -1
+// rotates by the conjugate.
+inline void rotate_lanes(const RotLanes& r, double sign, const double (&in)[3][kRotateBatch],
+                         double (&out)[3][kRotateBatch]) {
+  for (int l = 0; l < kRotateBatch; ++l) {
+    const double ux = sign * r.v[0][l], uy = sign * r.v[1][l], uz = sign * r.v[2][l];
+    const double x = in[0][l], y = in[1][l], z = in[2][l], w = r.w[l];
+    const double tx = 2.0 * (uy * z - uz * y), ty = 2.0 * (uz * x - ux * z),
+                 tz = 2.0 * (ux * y - uy * x);
+    out[0][l] = x + w * tx + (uy * tz - uz * ty);
+    out[1][l] = y + w * ty + (uz * tx - ux * tz);
+    out[2][l] = z + w * tz + (ux * ty - uy * tx);
+  }
+}
+
+// axis_flow on every lane (|half-angle| <= 0.1: the degree-9/10 series).
+template <int k>
+inline void axis_flow_lanes(double h, RotLanes& r) {
+  constexpr int i = (k + 1) % 3, j = (k + 2) % 3;
+  constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880;
+  constexpr double c2 = -0.5, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320,
+                   c10 = -1.0 / 3628800;
+  for (int l = 0; l < kRotateBatch; ++l) {
+    const double x = 0.5 * h * r.lb[k][l] * r.ii[k][l], x2 = x * x;
+    const double s = x + x * x2 * (s3 + x2 * (s5 + x2 * (s7 + x2 * s9)));
+    const double c = 1.0 + x2 * (c2 + x2 * (c4 + x2 * (c6 + x2 * (c8 + x2 * c10))));
+    const double w = r.w[l], vk = r.v[k][l], vi = r.v[i][l], vj = r.v[j][l];
+    r.w[l] = w * c - s * vk;
+    r.v[k][l] = c * vk + w * s;
+    r.v[i][l] = c * vi + s * vj;
+    r.v[j][l] = c * vj - s * vi;
+    const double C = c * c - s * s, S = 2.0 * s * c;
+    const double li = r.lb[i][l], lj = r.lb[j][l];
+    r.lb[i][l] = C * li + S * lj;
+    r.lb[j][l] = -S * li + C * lj;
+  }
+}
+}  // namespace
+
+void free_rotate_batch(Quat* const q[], const Vec3* const L_world[], const Vec3* const inv_I[],
+                       Vec3* const omega[], int count, double dt) {
+  RotLanes r;
+  double L[3][kRotateBatch];
+  for (int l = 0; l < kRotateBatch; ++l) {
+    const bool on = l < count;  // idle lanes: identity, no momentum
+    r.w[l] = on ? q[l]->w() : 1.0;
+    for (int d = 0; d < 3; ++d) {
+      r.v[d][l] = on ? q[l]->vec()[d] : 0.0;
+      L[d][l] = on ? (*L_world[l])[d] : 0.0;
+      r.ii[d][l] = on ? (*inv_I[l])[d] : 0.0;
+    }
+  }
+  rotate_lanes(r, -1.0, L, r.lb);  // body components of L
+  // The series covers half-angles up to 0.1 rad (every half-flow turns by
+  // at most |Lb_k| inv_I_k dt / 2, and Lb_k is the one component a flow
+  // about k keeps); a faster body sends the batch to the scalar path.
+  double big = 0.0;
+  for (int l = 0; l < kRotateBatch; ++l) {
+    const double lmax = std::sqrt(L[0][l] * L[0][l] + L[1][l] * L[1][l] + L[2][l] * L[2][l]);
+    big = std::max(big, 0.5 * dt * lmax * std::max({r.ii[0][l], r.ii[1][l], r.ii[2][l]}));
+  }
+  if (big > 0.1) {
+    for (int l = 0; l < count; ++l) {
+      free_rotate(*q[l], *L_world[l], *inv_I[l], dt);
+      *omega[l] = angular_velocity(*q[l], *L_world[l], *inv_I[l]);
+    }
+    return;
+  }
+  const double h = 0.5 * dt;
+  axis_flow_lanes<0>(h, r);
+  axis_flow_lanes<1>(h, r);
+  axis_flow_lanes<2>(dt, r);
+  axis_flow_lanes<1>(h, r);
+  axis_flow_lanes<0>(h, r);
+  for (int l = 0; l < kRotateBatch; ++l) {
+    const double inv = 1.0 / std::sqrt(r.w[l] * r.w[l] + r.v[0][l] * r.v[0][l] +
+                                       r.v[1][l] * r.v[1][l] + r.v[2][l] * r.v[2][l]);
+    r.w[l] *= inv;
+    for (int d = 0; d < 3; ++d) r.v[d][l] *= inv;
+  }
+  double wb[3][kRotateBatch], ww[3][kRotateBatch];
+  for (int d = 0; d < 3; ++d)
+    for (int l = 0; l < kRotateBatch; ++l) wb[d][l] = r.ii[d][l] * r.lb[d][l];
+  rotate_lanes(r, 1.0, wb, ww);
+  for (int l = 0; l < count; ++l) {
+    q[l]->w() = r.w[l];
+    q[l]->vec() = Vec3(r.v[0][l], r.v[1][l], r.v[2][l]);
+    *omega[l] = Vec3(ww[0][l], ww[1][l], ww[2][l]);
+  }
 }
 
 Vec3 angular_velocity(const Quat& q, const Vec3& L_world, const Vec3& inv_I) {

@@ -34,6 +34,19 @@ Vec3 ellipsoid_principal_inertia(double mass, const Vec3& axes);
 // L_world (L += dt/2 * torque) before and after this call.
 void free_rotate(Quat& q, const Vec3& L_world, const Vec3& inv_I, double dt);
 
+// free_rotate of up to kRotateBatch bodies at once (the step loop's form):
+// the same splitting lane by lane, written so that the compiler vectorises
+// it across the bodies (one body's five axial flows are a chain of
+// dependent products; four chains side by side fill the vector units).
+// Also returns each body's angular velocity at its new orientation from the
+// body-frame momentum the flows carry (omega = q diag(inv_I) L_body, one
+// rotation instead of angular_velocity's two). Agrees with free_rotate and
+// angular_velocity to rounding (test); a batch with a half-angle above 0.1
+// rad takes free_rotate body by body.
+inline constexpr int kRotateBatch = 4;
+void free_rotate_batch(Quat* const q[], const Vec3* const L_world[], const Vec3* const inv_I[],
+                       Vec3* const omega[], int count, double dt);
+
 // World angular velocity from L: omega = R diag(inv_I) R^T L.
 Vec3 angular_velocity(const Quat& q, const Vec3& L_world, const Vec3& inv_I);
 

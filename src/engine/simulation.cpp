@@ -424,6 +424,7 @@ void Simulation::step() {
     // Rigid bodies: L += dt/2 T, free rotation over dt by the symplectic
     // splitting of core/rigid_body.hpp (NO_SQUISH family), L += dt/2 T at
     // the end of the step. Spheres among them keep the scalar path.
+    rot_idx_.clear();  // capacity kept: no allocation in the step
     for (std::size_t i = 0; i < n; ++i) {
       p.v[i] += (half * p.inv_mass[i]) * p.f[i];
       p.x[i] += dt * p.v[i];
@@ -431,10 +432,23 @@ void Simulation::step() {
         p.omega[i] += (half * p.inv_inertia[i]) * p.torque[i];
       } else {
         p.angmom[i] += half * p.torque[i];
-        free_rotate(p.q[i], p.angmom[i], p.inv_inertia_body[i], dt);
-        p.omega[i] = angular_velocity(p.q[i], p.angmom[i], p.inv_inertia_body[i]);
+        rot_idx_.push_back(static_cast<int>(i));
       }
       if (!multisphere_) watch((p.x[i] - x_at_build_[i]).squaredNorm());
+    }
+    // The free rotations, kRotateBatch bodies at a time (vectorised across
+    // bodies), with omega at the new orientation.
+    for (std::size_t b = 0; b < rot_idx_.size(); b += kRotateBatch) {
+      const int count = static_cast<int>(std::min<std::size_t>(kRotateBatch, rot_idx_.size() - b));
+      Quat* q[kRotateBatch];
+      const Vec3 *L[kRotateBatch], *inv_I[kRotateBatch];
+      Vec3* omega[kRotateBatch];
+      for (int l = 0; l < count; ++l) {
+        const int i = rot_idx_[b + l];
+        q[l] = &p.q[i], L[l] = &p.angmom[i], inv_I[l] = &p.inv_inertia_body[i];
+        omega[l] = &p.omega[i];
+      }
+      free_rotate_batch(q, L, inv_I, omega, count, dt);
     }
     if (multisphere_) {
       // The lists are on sub-spheres: watch their displacement (rotation

@@ -219,10 +219,11 @@ class Simulation {
   // normal of each listed pair as the Newton warm start).
   bool ellipsoids_ = false;
   std::vector<Vec3> pair_warm_;
-  // Per contact-view entry, this step's frame (R, M, M^-1): computed once
+  // Per contact-view entry, this step's frame (R, M): computed once
   // per step before the pair loop, reused by every pair and wall contact.
   std::vector<EllipsoidFrame> ell_frame_;
   std::vector<Sym3> ell_msym_;  // the frames' M, compact: the certificate reads only it
+  std::vector<int> rot_idx_;     // the step's turning bodies (scratch of the rotation batches)
   // Motion-bounded certificates. ell_motion_[i] bounds how far any surface
   // point of entry i has moved since the last list rebuild (translation
   // plus the chord 2 r_max sin(theta / 2) of its rotation, from the pose at

@@ -7,7 +7,7 @@
 // scene take the sphere kernel.
 //
 // Cost structure (scaling/shapes/README.md, issue 19): per step every
-// entry's frame (R, M = R A^2 R^T, M^-1) is computed once, so a pair costs
+// entry's frame (R, M = R A^2 R^T) is computed once, so a pair costs
 // no quaternion or matrix product of its own; a listed pair whose bounding
 // spheres are apart costs one distance; a pair inside them starts from the
 // last step's normal, which for a pair still apart is a separating
@@ -43,7 +43,7 @@ void Simulation::update_ellipsoid_frames() {
       f.center = p.x[i];
       f.R.setIdentity();
       f.M = (r * r) * Mat3::Identity();
-      f.M_inv = (1.0 / (r * r)) * Mat3::Identity();
+      f.inv_axes2 = Vec3::Constant(1.0 / (r * r));
       f.axes = Vec3::Constant(r);
       f.r_max = r;
       f.abc = r * r * r;
@@ -95,6 +95,9 @@ void Simulation::pair_forces_ellipsoids() {
   update_ellipsoid_frames();
   counters_.ellipsoid_listed_pairs += static_cast<long long>(pairs_.size());
   const SpherePairView view(p, pairs_);
+  // Counted in registers, stored once (the counters live in memory the
+  // compiler cannot keep in registers across the loop's stores).
+  long long certified = 0, skipped = 0;
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const int a = pairs_.first[k], b = pairs_.second[k];
     if (!is_ellipsoid(p, a) && !is_ellipsoid(p, b)) {
@@ -118,12 +121,12 @@ void Simulation::pair_forces_ellipsoids() {
       const double moved = ell_motion_[a] + ell_motion_[b];
       double qa, qb, wd;
       if (moved < pair_clear_[k] && ell_skip_) {
-        ++counters_.ellipsoid_certificates;
-        ++counters_.ellipsoid_certificates_skipped;
+        ++certified;
+        ++skipped;
       } else if (warm.squaredNorm() > 0.25 &&
                  separates(wd = warm.dot(d), qa = quadratic_form(ell_msym_[a], warm),
                            qb = quadratic_form(ell_msym_[b], warm))) {
-        ++counters_.ellipsoid_certificates;  // apart: c stays "not touching"
+        ++certified;  // apart: c stays "not touching"
         const double gap = (wd - std::sqrt(qa) - std::sqrt(qb)) / warm.norm();
         // Below a nanometre-scale gap (rounding of the bounds) no skip.
         pair_clear_[k] = gap > 1e-6 * rsum ? 0.5 * gap - moved : -1.0;
@@ -179,6 +182,8 @@ void Simulation::pair_forces_ellipsoids() {
       p.torque[b] += -arm_b.cross(r.force) + r.rolling_torque_b;
     }
   }
+  counters_.ellipsoid_certificates += certified;
+  counters_.ellipsoid_certificates_skipped += skipped;
   ell_cache_valid_ = true;
 }
 

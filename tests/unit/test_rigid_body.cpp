@@ -237,5 +237,42 @@ TEST(RigidBody, AngularVelocityAndMomentumRoundTrip) {
   }
 }
 
+// The step loop's batched rotation is free_rotate + angular_velocity to
+// rounding, for full and partial batches, slow and fast bodies (a
+// half-angle above 0.1 rad takes the scalar path), over 1000 steps.
+TEST(RigidBody, BatchedRotationIsTheScalarOneToRounding) {
+  const Vec3 inv_I = Vec3(4.225e-11, 9.945e-11, 10.525e-11).cwiseInverse();  // rice, kg m^2
+  const double dt = 2.45e-5;
+  for (int count : {1, 3, 4}) {
+    for (double spin : {5.0, 300.0, 9000.0}) {  // rad/s: half-angles 6e-5 .. 0.11 rad
+      Quat q[4], qs[4];
+      Vec3 L[4], w[4];
+      for (int l = 0; l < 4; ++l) {
+        q[l] = qs[l] = Quat(0.3 + l, -0.5, 0.2 * l, 0.9).normalized();
+        L[l] = angular_momentum(q[l], spin * Vec3(1.0, -0.4 + 0.3 * l, 0.7).normalized(), inv_I);
+      }
+      double worst_q = 0, worst_w = 0;
+      for (int s = 0; s < 1000; ++s) {
+        Quat* qp[4];
+        const Vec3 *Lp[4], *Ip[4];
+        Vec3* wp[4];
+        for (int l = 0; l < count; ++l) qp[l] = &q[l], Lp[l] = &L[l], Ip[l] = &inv_I, wp[l] = &w[l];
+        free_rotate_batch(qp, Lp, Ip, wp, count, dt);
+        for (int l = 0; l < count; ++l) {
+          free_rotate(qs[l], L[l], inv_I, dt);
+          worst_q = std::max(worst_q, angle_between(q[l], qs[l]));
+          const Vec3 ws = angular_velocity(qs[l], L[l], inv_I);
+          worst_w = std::max(worst_w, (w[l] - ws).norm() / ws.norm());
+        }
+      }
+      std::printf(
+          "[measured] batch of %d, %.0f rad/s: max angle to free_rotate %.2e rad, omega %.2e\n",
+          count, spin, worst_q, worst_w);
+      EXPECT_LT(worst_q, 1e-12);  // rounding over 1000 steps
+      EXPECT_LT(worst_w, 1e-12);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace seeddem
