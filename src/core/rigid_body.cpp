@@ -178,6 +178,26 @@ void free_rotate_batch(Quat* const q[], const Vec3* const L_world[], const Vec3*
   }
 }
 
+void angular_velocity_batch(const Quat* const q[], const Vec3* const L_world[],
+                            const Vec3* const inv_I[], Vec3* const omega[], int count) {
+  RotLanes r;
+  double L[3][kRotateBatch], wb[3][kRotateBatch], ww[3][kRotateBatch];
+  for (int l = 0; l < kRotateBatch; ++l) {
+    const bool on = l < count;
+    r.w[l] = on ? q[l]->w() : 1.0;
+    for (int d = 0; d < 3; ++d) {
+      r.v[d][l] = on ? q[l]->vec()[d] : 0.0;
+      L[d][l] = on ? (*L_world[l])[d] : 0.0;
+      r.ii[d][l] = on ? (*inv_I[l])[d] : 0.0;
+    }
+  }
+  rotate_lanes(r, -1.0, L, r.lb);
+  for (int d = 0; d < 3; ++d)
+    for (int l = 0; l < kRotateBatch; ++l) wb[d][l] = r.ii[d][l] * r.lb[d][l];
+  rotate_lanes(r, 1.0, wb, ww);
+  for (int l = 0; l < count; ++l) *omega[l] = Vec3(ww[0][l], ww[1][l], ww[2][l]);
+}
+
 Vec3 angular_velocity(const Quat& q, const Vec3& L_world, const Vec3& inv_I) {
   const Vec3 Lb = q.conjugate() * L_world;
   return q * inv_I.cwiseProduct(Lb);

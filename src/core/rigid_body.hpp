@@ -47,6 +47,11 @@ inline constexpr int kRotateBatch = 4;
 void free_rotate_batch(Quat* const q[], const Vec3* const L_world[], const Vec3* const inv_I[],
                        Vec3* const omega[], int count, double dt);
 
+// angular_velocity of up to kRotateBatch bodies at once (vectorised across
+// them; equal to it to rounding).
+void angular_velocity_batch(const Quat* const q[], const Vec3* const L_world[],
+                            const Vec3* const inv_I[], Vec3* const omega[], int count);
+
 // World angular velocity from L: omega = R diag(inv_I) R^T L.
 Vec3 angular_velocity(const Quat& q, const Vec3& L_world, const Vec3& inv_I);
 

@@ -482,14 +482,27 @@ void Simulation::step() {
   // A rebuild may have migrated particles: n_local can differ from n.
   const std::size_t m = p.n_local;
   if (shaped_) {
+    rot_idx_.clear();
     for (std::size_t i = 0; i < m; ++i) {
       p.v[i] += (half * p.inv_mass[i]) * p.f[i];
       if (p.shape[i] < 0) {
         p.omega[i] += (half * p.inv_inertia[i]) * p.torque[i];
       } else {
         p.angmom[i] += half * p.torque[i];
-        p.omega[i] = angular_velocity(p.q[i], p.angmom[i], p.inv_inertia_body[i]);
+        rot_idx_.push_back(static_cast<int>(i));
       }
+    }
+    for (std::size_t b = 0; b < rot_idx_.size(); b += kRotateBatch) {
+      const int count = static_cast<int>(std::min<std::size_t>(kRotateBatch, rot_idx_.size() - b));
+      const Quat* q[kRotateBatch];
+      const Vec3 *L[kRotateBatch], *inv_I[kRotateBatch];
+      Vec3* omega[kRotateBatch];
+      for (int l = 0; l < count; ++l) {
+        const int i = rot_idx_[b + l];
+        q[l] = &p.q[i], L[l] = &p.angmom[i], inv_I[l] = &p.inv_inertia_body[i];
+        omega[l] = &p.omega[i];
+      }
+      angular_velocity_batch(q, L, inv_I, omega, count);
     }
   } else {
     Vec3 *v = p.v.data(), *omega = p.omega.data();

@@ -15,6 +15,7 @@
 // converges in one to three Newton steps. The normal is kept per pair while
 // the bounding spheres overlap, carried through list rebuilds, migration
 // and checkpoints with the contact history (HistoryRecord::normal).
+#include <cmath>
 #include <cstdio>
 
 #include "engine/simulation.hpp"
@@ -27,6 +28,48 @@ Ellipsoid Simulation::entry_ellipsoid(const Particles& cp, int i) const {
   return {cp.x[i], Quat::Identity(), Vec3::Constant(cp.radius[i])};
 }
 
+namespace {
+// The frames (R, M) and motion bounds of up to 4 ellipsoid entries at once:
+// the arithmetic of ellipsoid_frame() lane by lane, vectorised across the
+// entries. Motion: |x - x_ref| plus the chord 2 r_max sin(theta/2) of the
+// rotation since the rebuild (sin(theta/2) = |vec(q_ref^-1 q)|, exact for
+// unit quaternions).
+constexpr int kLanes = 4;
+struct FrameLanes {
+  double qw[kLanes], qx[kLanes], qy[kLanes], qz[kLanes];
+  double rw[kLanes], rx[kLanes], ry[kLanes], rz[kLanes];  // q at the rebuild
+  double a2[3][kLanes];
+  double R[3][3][kLanes], M[3][3][kLanes], chord[kLanes];
+};
+inline void frame_lanes(FrameLanes& L) {
+  for (int l = 0; l < kLanes; ++l) {
+    const double inv = 1.0 / std::sqrt(L.qw[l] * L.qw[l] + L.qx[l] * L.qx[l] + L.qy[l] * L.qy[l] +
+                                       L.qz[l] * L.qz[l]);
+    const double w = L.qw[l] * inv, x = L.qx[l] * inv, y = L.qy[l] * inv, z = L.qz[l] * inv;
+    const double tx = 2 * x, ty = 2 * y, tz = 2 * z;
+    const double twx = tx * w, twy = ty * w, twz = tz * w, txx = tx * x, txy = ty * x, txz = tz * x,
+                 tyy = ty * y, tyz = tz * y, tzz = tz * z;
+    L.R[0][0][l] = 1 - (tyy + tzz), L.R[0][1][l] = txy - twz, L.R[0][2][l] = txz + twy;
+    L.R[1][0][l] = txy + twz, L.R[1][1][l] = 1 - (txx + tzz), L.R[1][2][l] = tyz - twx;
+    L.R[2][0][l] = txz - twy, L.R[2][1][l] = tyz + twx, L.R[2][2][l] = 1 - (txx + tyy);
+    for (int i = 0; i < 3; ++i)
+      for (int j = i; j < 3; ++j)
+        L.M[i][j][l] = L.M[j][i][l] = L.R[i][0][l] * L.R[j][0][l] * L.a2[0][l] +
+                                      L.R[i][1][l] * L.R[j][1][l] * L.a2[1][l] +
+                                      L.R[i][2][l] * L.R[j][2][l] * L.a2[2][l];
+    // vec(q_ref^-1 q) = w_ref v - w v_ref - v_ref x v (unnormalised q: its
+    // norm is 1 to rounding, renormalised every step by the rotation).
+    const double cx =
+        L.rw[l] * L.qx[l] - L.qw[l] * L.rx[l] - (L.ry[l] * L.qz[l] - L.rz[l] * L.qy[l]);
+    const double cy =
+        L.rw[l] * L.qy[l] - L.qw[l] * L.ry[l] - (L.rz[l] * L.qx[l] - L.rx[l] * L.qz[l]);
+    const double cz =
+        L.rw[l] * L.qz[l] - L.qw[l] * L.rz[l] - (L.rx[l] * L.qy[l] - L.ry[l] * L.qx[l]);
+    L.chord[l] = std::sqrt(cx * cx + cy * cy + cz * cz);
+  }
+}
+}  // namespace
+
 void Simulation::update_ellipsoid_frames() {
   const Particles& p = contact_view();
   const std::size_t n = p.size();
@@ -34,36 +77,59 @@ void Simulation::update_ellipsoid_frames() {
     ell_frame_.resize(n);
     ell_msym_.resize(n);
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    EllipsoidFrame& f = ell_frame_[i];
-    if (is_ellipsoid(p, static_cast<int>(i))) {
-      f = ellipsoid_frame({p.x[i], p.q[i], shapes.shapes[p.shape[i]].axes});
-    } else {  // a sphere among ellipsoids: a ball
-      const double r = p.radius[i];
+  int idx[kLanes];
+  int count = 0;
+  FrameLanes L;
+  auto flush = [&] {
+    for (int l = count; l < kLanes; ++l) {  // idle lanes: identity
+      L.qw[l] = L.rw[l] = 1.0;
+      L.qx[l] = L.qy[l] = L.qz[l] = L.rx[l] = L.ry[l] = L.rz[l] = 0.0;
+      for (int d = 0; d < 3; ++d) L.a2[d][l] = 1.0;
+    }
+    frame_lanes(L);
+    for (int l = 0; l < count; ++l) {
+      const int i = idx[l];
+      EllipsoidFrame& f = ell_frame_[i];
+      const Vec3& axes = shapes.shapes[p.shape[i]].axes;
       f.center = p.x[i];
-      f.R.setIdentity();
-      f.M = (r * r) * Mat3::Identity();
-      f.inv_axes2 = Vec3::Constant(1.0 / (r * r));
-      f.axes = Vec3::Constant(r);
-      f.r_max = r;
-      f.abc = r * r * r;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) f.R(r, c) = L.R[r][c][l], f.M(r, c) = L.M[r][c][l];
+      f.axes = axes;
+      f.inv_axes2 = axes.cwiseProduct(axes).cwiseInverse();
+      f.r_max = axes.maxCoeff();
+      f.abc = axes.prod();
+      ell_msym_[i] = sym3(f.M);
+      ell_motion_[i] = (p.x[i] - ell_xref_[i]).norm() + 2.0 * f.r_max * L.chord[l];
     }
-    ell_msym_[i] = sym3(f.M);
-  }
-  // Motion since the last rebuild, bounded over every surface point:
-  // |x - x_ref| plus, for a turning ellipsoid, the chord 2 r_max sin(theta/2)
-  // of its rotation since then (sin(theta/2) = |vec(q_ref^-1 q)|, exact for
-  // unit quaternions; a ball's surface does not move when it turns).
+    count = 0;
+  };
   for (std::size_t i = 0; i < n; ++i) {
-    double m = (p.x[i] - ell_xref_[i]).norm();
     if (is_ellipsoid(p, static_cast<int>(i))) {
+      const Quat& q = p.q[i];
       const Quat& q0 = ell_qref_[i];
-      const Quat& q1 = p.q[i];
-      const Vec3 rel = q0.w() * q1.vec() - q1.w() * q0.vec() - q0.vec().cross(q1.vec());
-      m += 2.0 * ell_frame_[i].r_max * rel.norm();
+      const Vec3& axes = shapes.shapes[p.shape[i]].axes;
+      L.qw[count] = q.w(), L.qx[count] = q.x(), L.qy[count] = q.y(), L.qz[count] = q.z();
+      L.rw[count] = q0.w(), L.rx[count] = q0.x(), L.ry[count] = q0.y(), L.rz[count] = q0.z();
+      for (int d = 0; d < 3; ++d) L.a2[d][count] = axes[d] * axes[d];
+      idx[count++] = static_cast<int>(i);
+      if (count == kLanes) flush();
+      continue;
     }
-    ell_motion_[i] = m;
+    // A sphere among ellipsoids: a ball, whose surface does not move when
+    // it turns.
+    EllipsoidFrame& f = ell_frame_[i];
+    const double r = p.radius[i];
+    f.center = p.x[i];
+    f.R.setIdentity();
+    f.M = (r * r) * Mat3::Identity();
+    f.inv_axes2 = Vec3::Constant(1.0 / (r * r));
+    f.axes = Vec3::Constant(r);
+    f.r_max = r;
+    f.abc = r * r * r;
+    ell_msym_[i] = sym3(f.M);
+    ell_motion_[i] = (p.x[i] - ell_xref_[i]).norm();
   }
+  if (count > 0) flush();
 }
 
 void Simulation::count_search(const EllipsoidContact& c, std::int64_t gid_a, std::int64_t gid_b) {

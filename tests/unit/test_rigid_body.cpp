@@ -264,6 +264,12 @@ TEST(RigidBody, BatchedRotationIsTheScalarOneToRounding) {
           const Vec3 ws = angular_velocity(qs[l], L[l], inv_I);
           worst_w = std::max(worst_w, (w[l] - ws).norm() / ws.norm());
         }
+        const Quat* cq[4] = {&q[0], &q[1], &q[2], &q[3]};
+        angular_velocity_batch(cq, Lp, Ip, wp, count);  // the end-of-step form
+        for (int l = 0; l < count; ++l) {
+          const Vec3 ws = angular_velocity(q[l], L[l], inv_I);
+          worst_w = std::max(worst_w, (w[l] - ws).norm() / ws.norm());
+        }
       }
       std::printf(
           "[measured] batch of %d, %.0f rad/s: max angle to free_rotate %.2e rad, omega %.2e\n",
