@@ -356,7 +356,11 @@ def run_seeddem(exe, n, g, plan, amp, shape, np_, run_dir):
         elapsed.append(el)
         costs.append(summ)
     obs = seeddem_observables(out / "results.h5", plan)
-    c = [x["cost"] for x in costs]
+    # Each stage's own step loop: since session 10 a restarted run's
+    # cost.wall_time_s is the whole run's (all segments), so the segment's
+    # figure is the one to take (older summaries only have wall_time_s).
+    c = [dict(x["cost"], wall_time_s=x["cost"].get("segment_wall_time_s", x["cost"]["wall_time_s"]))
+         for x in costs]
     return dict(obs, wall_total_s=sum(elapsed), wall_settle_s=c[0]["wall_time_s"],
                 wall_window_s=c[1]["wall_time_s"] + c[2]["wall_time_s"],
                 wall_loops_s=sum(x["wall_time_s"] for x in c),

@@ -16,7 +16,7 @@ PHASES = [
      r"pair_forces_ellipsoids|ellipsoid_support\b|entry_ellipsoid|sphere_pair_loop|sphere_pair_force"),
     ("contact point search (Newton) and curvature",
      r"minimise|::solve|::value|add_norm|ldlt|LDLT|any_perpendicular|hypot|ellipsoid_ellipsoid|equivalent_radius|tangent_basis"),
-    ("per-body frames (R, M, M^-1) / sub-sphere positions",
+    ("per-body frames (R, M) / sub-sphere positions",
      r"ellipsoid_frame|update_ellipsoid_frames|update_contact_view|anonymous namespace\)::rotation|toRotationMatrix"),
     ("rigid-body rotation (free_rotate, omega)", r"free_rotate|sincos|__sin|__cos|angular_velocity"),
     ("walls", r"wall_forces_compute|ellipsoid_facet_hit|ellipsoid_plane|ellipsoid_triangle|closest_point|closest_on_triangle|distance_to_facet"),
