@@ -73,16 +73,16 @@ metering:
     # 2.75e6). At this file's E = 2.75e7 the inner gate knocks off many more
     # seeds (44 of 60 holes filled against 59, docs/metering.md "What the
     # scene skips"): recalibrate before trusting this file's inner row.
-    - {name: outer, radius: 0.075, hole_diameter: 1.1e-3, holes: 60, scraper_angle: 56,
+    - {name: outer, radius: 0.075, hole_diameter: 1.1e-3, holes: 60, scraper_angle_deg: 56,
        suction: {leak_fraction: 0.17}}   # 56 (was 50): above the x_max wall top
-    - {name: inner, radius: 0.067, hole_diameter: 1.0e-3, holes: 60, phase: 3, scraper_angle: 58,
+    - {name: inner, radius: 0.067, hole_diameter: 1.0e-3, holes: 60, phase_deg: 3, scraper_angle_deg: 58,
        scraper_clearance: 0.92e-3, suction: {leak_fraction: 0.3, capture_gap_factor: 0.6830, leak_gap_factor: 1.8660}}
-  cone_angle: 60             # deg, CA
+  cone_angle_deg: 60             # deg, CA
   cone_depth: 0.5e-3         # m, countersink depth h_c (assumed)
   vacuum:
     negative_pressure: 1500  # Pa, NP
-    start_angle: -35         # deg from the bottom, in the direction of rotation
-    cutoff_angle: 100        # deg
+    start_angle_deg: -35         # deg from the bottom, in the direction of rotation
+    cutoff_angle_deg: 100        # deg
   suction:
     efficiency: 1.0          # NP is taken as the pressure under the seed (no loss)
     # Free parameters, calibrated against paper 001's single-factor results
@@ -148,7 +148,7 @@ metering:
   drop:
     inlet_height: -0.02      # m: tube inlet below the cut-off point
     tube_length: 0.15
-    tube_angle: 60           # deg, beta (section 2.3.2)
+    tube_angle_deg: 60           # deg, beta (section 2.3.2)
     tube_friction: 0.343     # tan(18.95 deg)
     outlet_height: 0.03      # m above the belt
     # Scatter of the release and the tube transit (src/scenes/seed_transit.hpp,
@@ -161,7 +161,7 @@ metering:
     # rapeseed. Together: a precision (CV of the qualified spacings) of 18-19 %
     # in the demo, inside the 10-25 % of vacuum-seeder tests; paper 001 does not
     # report its spacing CV. 0 and 0: the deterministic drop.
-    release_angle_std: 0.5   # deg
+    release_angle_std_deg: 0.5   # deg
     tube_time_cv: 0.03
     scatter_seed: 2021
   measurement:

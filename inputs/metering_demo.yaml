@@ -60,7 +60,7 @@ metering:
                              # the floor), then rotation and vacuum start
   rows:
     # R2 = 75 mm, d2 = 1.1 mm; R1 = R2 - l_AD = 67 mm, d1 = 1.0 mm; N = 60.
-    # scraper_angle 56 (was 50): above the box's x_max wall top (see seed_box)
+    # scraper_angle_deg 56 (was 50): above the box's x_max wall top (see seed_box)
     # Per-row calibration (session 6, docs/metering.md "Per-row calibration"):
     # with one set of suction parameters the inner row was too good (QI 95-100 %
     # against the paper's 94.58 % maximum at 1.63 kPa, section 3.1). The rows'
@@ -72,16 +72,16 @@ metering:
     # leak pull (0.3) for the doubles. Its capture_gap_factor 0.6830 (0.683 mm
     # on its 1.0 mm hole) is range_factor 0.5's end at CA 60, as the outer's;
     # its leak_gap_factor 1.8660 (1.866 mm) is leak_range_factor 2.0's.
-    - {name: outer, radius: 0.075, hole_diameter: 1.1e-3, holes: 60, scraper_angle: 56,
+    - {name: outer, radius: 0.075, hole_diameter: 1.1e-3, holes: 60, scraper_angle_deg: 56,
        suction: {leak_fraction: 0.17}}
-    - {name: inner, radius: 0.067, hole_diameter: 1.0e-3, holes: 60, phase: 3, scraper_angle: 58,
+    - {name: inner, radius: 0.067, hole_diameter: 1.0e-3, holes: 60, phase_deg: 3, scraper_angle_deg: 58,
        scraper_clearance: 0.92e-3, suction: {leak_fraction: 0.3, capture_gap_factor: 0.6830, leak_gap_factor: 1.8660}}
-  cone_angle: 60             # deg, CA
+  cone_angle_deg: 60             # deg, CA
   cone_depth: 0.5e-3         # m, countersink depth h_c (assumed)
   vacuum:
     negative_pressure: 1500  # Pa, NP
-    start_angle: -35         # deg from the bottom, in the direction of rotation
-    cutoff_angle: 100        # deg
+    start_angle_deg: -35         # deg from the bottom, in the direction of rotation
+    cutoff_angle_deg: 100        # deg
   suction:
     efficiency: 1.0          # NP is taken as the pressure under the seed (no loss)
     # Free parameters, calibrated against paper 001's single-factor results
@@ -154,7 +154,7 @@ metering:
   drop:
     inlet_height: -0.02      # m: tube inlet below the cut-off point
     tube_length: 0.15
-    tube_angle: 60           # deg, beta (section 2.3.2)
+    tube_angle_deg: 60           # deg, beta (section 2.3.2)
     tube_friction: 0.343     # tan(18.95 deg)
     outlet_height: 0.03      # m above the belt
     # Scatter of the release and the tube transit (src/scenes/seed_transit.hpp,
@@ -167,7 +167,7 @@ metering:
     # rapeseed. Together: a precision (CV of the qualified spacings) of 18-19 %
     # in the demo, inside the 10-25 % of vacuum-seeder tests; paper 001 does not
     # report its spacing CV. 0 and 0: the deterministic drop.
-    release_angle_std: 0.5   # deg
+    release_angle_std_deg: 0.5   # deg
     tube_time_cv: 0.03
     scatter_seed: 2021
   measurement:

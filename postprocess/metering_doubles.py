@@ -28,7 +28,7 @@ import numpy as np
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("run")
-    ap.add_argument("--cutoff-deg", type=float, default=100.0, help="metering.vacuum.cutoff_angle")
+    ap.add_argument("--cutoff-deg", type=float, default=100.0, help="metering.vacuum.cutoff_angle_deg")
     ap.add_argument("--radius", type=float, nargs="+", default=[0.075, 0.067],
                     help="hole-circle radius of each row, m (metering.rows[k].radius)")
     args = ap.parse_args()

@@ -103,7 +103,7 @@ def run_point(args, np_kpa, av, ca):
     sets = [
         f"metering.vacuum.negative_pressure={np_kpa * 1000:g}",
         f"metering.plate.angular_velocity={av:g}",
-        f"metering.cone_angle={ca:g}",
+        f"metering.cone_angle_deg={ca:g}",
         f"metering.measurement.spacings={args.spacings}",
         "output.snapshots=false",
         "output.vtk.enabled=false",

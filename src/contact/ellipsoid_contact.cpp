@@ -372,8 +372,127 @@ EllipsoidContact ellipsoid_ellipsoid(const Ellipsoid& a, const Ellipsoid& b, Vec
   return ellipsoid_ellipsoid(ellipsoid_frame(a), ellipsoid_frame(b), warm, true);
 }
 
+namespace {
+constexpr int kL = kTrackBatch;
+// S n for a compact symmetric S, lane l.
+struct LaneSym {
+  double xx[kL], yy[kL], zz[kL], xy[kL], xz[kL], yz[kL];
+};
+inline void sym_mul(const LaneSym& S, int l, double x, double y, double z, double& ox, double& oy,
+                    double& oz) {
+  ox = S.xx[l] * x + S.xy[l] * y + S.xz[l] * z;
+  oy = S.xy[l] * x + S.yy[l] * y + S.yz[l] * z;
+  oz = S.xz[l] * x + S.yz[l] * y + S.zz[l] * z;
+}
+}  // namespace
+
+void ellipsoid_track_batch(const TrackPair* pairs, int count, EllipsoidContact* out,
+                           bool* settled) {
+  // Lane inputs; idle lanes repeat lane 0 (their results are dropped).
+  LaneSym A, B;
+  double dx[kL], dy[kL], dz[kL], wx[kL], wy[kL], wz[kL], scale[kL];
+  for (int l = 0; l < kL; ++l) {
+    const TrackPair& t = pairs[l < count ? l : 0];
+    A.xx[l] = t.Ma->xx, A.yy[l] = t.Ma->yy, A.zz[l] = t.Ma->zz;
+    A.xy[l] = t.Ma->xy, A.xz[l] = t.Ma->xz, A.yz[l] = t.Ma->yz;
+    B.xx[l] = t.Mb->xx, B.yy[l] = t.Mb->yy, B.zz[l] = t.Mb->zz;
+    B.xy[l] = t.Mb->xy, B.xz[l] = t.Mb->xz, B.yz[l] = t.Mb->yz;
+    const Vec3 d = t.a->center - t.b->center;
+    dx[l] = d.x(), dy[l] = d.y(), dz[l] = d.z();
+    wx[l] = t.warm->x(), wy[l] = t.warm->y(), wz[l] = t.warm->z();
+    scale[l] = std::max(t.a->r_max, t.b->r_max);
+  }
+  // Per lane: 0 apart at the start, 1 stationary at the start, 2 one step
+  // accepted, -1 not settled.
+  int verdict[kL];
+  double nx[kL], ny[kL], nz[kL], F[kL];
+  double max_[kL], may_[kL], maz_[kL], fa_[kL], mbx_[kL], mby_[kL], mbz_[kL], fb_[kL];
+  for (int l = 0; l < kL; ++l) {
+    const double inv_len = 1.0 / std::sqrt(wx[l] * wx[l] + wy[l] * wy[l] + wz[l] * wz[l]);
+    double x = wx[l] * inv_len, y = wy[l] * inv_len, z = wz[l] * inv_len;
+    double ax, ay, az, bx, by, bz;
+    sym_mul(A, l, x, y, z, ax, ay, az);
+    sym_mul(B, l, x, y, z, bx, by, bz);
+    const double fa = std::sqrt(x * ax + y * ay + z * az), fb = std::sqrt(x * bx + y * by + z * bz);
+    const double ifa = 1.0 / fa, ifb = 1.0 / fb, iqa = ifa * ifa, iqb = ifb * ifb;
+    const double F0 = fa + fb - (x * dx[l] + y * dy[l] + z * dz[l]);
+    // Gradient on the tangent plane (basis of Duff et al., as minimise()).
+    const double gx = ax * ifa + bx * ifb - dx[l], gy = ay * ifa + by * ifb - dy[l],
+                 gz = az * ifa + bz * ifb - dz[l];
+    const double sign = std::copysign(1.0, z);
+    const double aa = -1.0 / (sign + z), bb = x * y * aa;
+    const double t1x = 1.0 + sign * x * x * aa, t1y = sign * bb, t1z = -sign * x;
+    const double t2x = bb, t2y = sign + y * y * aa, t2z = -y;
+    const double g1 = t1x * gx + t1y * gy + t1z * gz, g2 = t2x * gx + t2y * gy + t2z * gz;
+    const double gtol = kGradTol * scale[l];
+    // Tangential Hessian T^T (Hess F) T - F I (hess_uv of minimise()).
+    double a1x, a1y, a1z, a2x, a2y, a2z, b1x, b1y, b1z, b2x, b2y, b2z;
+    sym_mul(A, l, t1x, t1y, t1z, a1x, a1y, a1z);
+    sym_mul(A, l, t2x, t2y, t2z, a2x, a2y, a2z);
+    sym_mul(B, l, t1x, t1y, t1z, b1x, b1y, b1z);
+    sym_mul(B, l, t2x, t2y, t2z, b2x, b2y, b2z);
+    const double pa1 = t1x * ax + t1y * ay + t1z * az, pa2 = t2x * ax + t2y * ay + t2z * az;
+    const double pb1 = t1x * bx + t1y * by + t1z * bz, pb2 = t2x * bx + t2y * by + t2z * bz;
+    const double ha = ((t1x * a1x + t1y * a1y + t1z * a1z) - pa1 * pa1 * iqa) * ifa +
+                      ((t1x * b1x + t1y * b1y + t1z * b1z) - pb1 * pb1 * iqb) * ifb - F0;
+    const double hb = ((t1x * a2x + t1y * a2y + t1z * a2z) - pa1 * pa2 * iqa) * ifa +
+                      ((t1x * b2x + t1y * b2y + t1z * b2z) - pb1 * pb2 * iqb) * ifb;
+    const double hc = ((t2x * a2x + t2y * a2y + t2z * a2z) - pa2 * pa2 * iqa) * ifa +
+                      ((t2x * b2x + t2y * b2y + t2z * b2z) - pb2 * pb2 * iqb) * ifb - F0;
+    const double mean = 0.5 * (ha + hc), rad = std::sqrt(0.25 * (ha - hc) * (ha - hc) + hb * hb);
+    const double inv_det = 1.0 / (ha * hc - hb * hb);
+    const double u1 = -(hc * g1 - hb * g2) * inv_det, u2 = -(ha * g2 - hb * g1) * inv_det;
+    const double sx = u1 * t1x + u2 * t2x, sy = u1 * t1y + u2 * t2y, sz = u1 * t1z + u2 * t2z;
+    const double step2 = sx * sx + sy * sy + sz * sz;
+    // The trial normal and its terms.
+    double mx = x + sx, my = y + sy, mz = z + sz;
+    const double inv_m = 1.0 / std::sqrt(mx * mx + my * my + mz * mz);
+    mx *= inv_m, my *= inv_m, mz *= inv_m;
+    double cx, cy, cz, ex, ey, ez;
+    sym_mul(A, l, mx, my, mz, cx, cy, cz);
+    sym_mul(B, l, mx, my, mz, ex, ey, ez);
+    const double fa1 = std::sqrt(mx * cx + my * cy + mz * cz),
+                 fb1 = std::sqrt(mx * ex + my * ey + mz * ez);
+    const double F1 = fa1 + fb1 - (mx * dx[l] + my * dy[l] + mz * dz[l]);
+    int v = -1;
+    if (F0 < 0) {
+      v = 0;  // the last normal separates: apart
+    } else if (g1 * g1 + g2 * g2 <= gtol * gtol) {
+      v = 1;  // stationary: the contact at the last normal
+    } else if (mean - rad > 1e-12 * scale[l] && u1 * u1 + u2 * u2 <= 0.25 &&
+               step2 < kTrackStep * kTrackStep && F1 <= F0 + 1e-15 * scale[l]) {
+      v = 2;  // one full Newton step, accepted
+    }
+    verdict[l] = v;
+    const bool stay = v < 2;
+    nx[l] = stay ? x : mx, ny[l] = stay ? y : my, nz[l] = stay ? z : mz;
+    F[l] = stay ? F0 : F1;
+    max_[l] = stay ? ax : cx, may_[l] = stay ? ay : cy, maz_[l] = stay ? az : cz;
+    mbx_[l] = stay ? bx : ex, mby_[l] = stay ? by : ey, mbz_[l] = stay ? bz : ez;
+    fa_[l] = stay ? fa : fa1, fb_[l] = stay ? fb : fb1;
+  }
+  for (int l = 0; l < count; ++l) {
+    settled[l] = verdict[l] >= 0;
+    if (!settled[l]) continue;
+    const TrackPair& t = pairs[l];
+    EllipsoidContact& o = out[l];
+    o = EllipsoidContact{};
+    const Vec3 n(nx[l], ny[l], nz[l]);
+    o.normal = n;
+    o.overlap = F[l];
+    o.touching = F[l] > 0;
+    o.converged = true;
+    o.iterations = verdict[l] == 2 ? 1 : 0;
+    *t.warm = n;
+    if (!o.touching) continue;  // apart: no geometry needed
+    const Vec3 Man(max_[l], may_[l], maz_[l]), Mbn(mbx_[l], mby_[l], mbz_[l]);
+    o.point = 0.5 * ((t.a->center - Man * (1.0 / fa_[l])) + (t.b->center + Mbn * (1.0 / fb_[l])));
+    o.r_eff = equivalent_radius(*t.a, fa_[l], *t.b, fb_[l], n);
+  }
+}
+
 EllipsoidContact ellipsoid_ellipsoid(const EllipsoidFrame& a, const EllipsoidFrame& b, Vec3* warm,
-                                     bool exact_gap) {
+                                     bool exact_gap, bool try_track) {
   EllipsoidContact out;
   const Vec3 d = a.center - b.center;
   Problem p;
@@ -383,6 +502,14 @@ EllipsoidContact ellipsoid_ellipsoid(const EllipsoidFrame& a, const EllipsoidFra
   p.scale = std::max(a.r_max, b.r_max);
   p.stop_apart = !exact_gap;
   const bool have_warm = warm && warm->allFinite() && warm->squaredNorm() > 0.25;
+  if (have_warm && !exact_gap && try_track) {
+    // The step loop's tracking step (the engine runs the same in batches).
+    const Sym3 sa = sym3(a.M), sb = sym3(b.M);
+    const TrackPair t{&a, &b, &sa, &sb, warm};
+    bool settled = false;
+    ellipsoid_track_batch(&t, 1, &out, &settled);
+    if (settled) return out;
+  }
   Solve r;
   r.converged = false;
   int iters = 0;

@@ -98,8 +98,32 @@ EllipsoidContact ellipsoid_ellipsoid(const Ellipsoid& a, const Ellipsoid& b, Vec
 // bodies apart (s(n) > 0), so `overlap` of a separated pair is only a lower
 // bound of -(gap) and r_eff, point are not computed. The bounding-sphere
 // fast path is the caller's (the step loop tests it before the call).
+// try_track = false: skip the tracking step (the caller ran it already,
+// ellipsoid_track_batch, and it did not settle the pair).
 EllipsoidContact ellipsoid_ellipsoid(const EllipsoidFrame& a, const EllipsoidFrame& b, Vec3* warm,
-                                     bool exact_gap);
+                                     bool exact_gap, bool try_track = true);
+
+// The step loop's tracking of persistent contacts, up to kTrackBatch pairs
+// at a time (lane by lane, vectorised across the pairs): from each pair's
+// last normal (|warm| > 0.5), the first Newton step of the warm-started
+// search in the step loop's form. A pair is settled when that step decides
+// it: the last normal already separates (apart), the gradient there is
+// below the tolerance, or one full Newton step shorter than the tracking
+// bound is accepted (touching or apart); then out[l] is the result and
+// *warm the new normal. A pair not settled (an indefinite Hessian, a long,
+// clamped or rejected step) is left untouched for the full search. The frame
+// form of ellipsoid_ellipsoid (warm, exact_gap = false) runs this first,
+// with one pair, so the engine's batches and a single call agree bit for bit.
+inline constexpr int kTrackBatch = 4;
+struct TrackPair {
+  const EllipsoidFrame* a;
+  const EllipsoidFrame* b;
+  const Sym3* Ma;  // sym3(a->M), sym3(b->M): the step loop's compact copies
+  const Sym3* Mb;
+  Vec3* warm;
+};
+void ellipsoid_track_batch(const TrackPair* pairs, int count, EllipsoidContact* out,
+                           bool* settled);
 
 // Half-space wall: plane through p with unit normal nrm pointing into the
 // free side. normal = nrm, r_eff = the ellipsoid's Gaussian radius at its

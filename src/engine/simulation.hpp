@@ -224,6 +224,10 @@ class Simulation {
   std::vector<EllipsoidFrame> ell_frame_;
   std::vector<Sym3> ell_msym_;  // the frames' M, compact: the certificate reads only it
   std::vector<int> rot_idx_;     // the step's turning bodies (scratch of the rotation batches)
+  // Scratch of the ellipsoid pair loop's passes: the pairs with force work
+  // (k: a search, -(k + 1): a sphere pair) and the searches' results.
+  std::vector<long long> work_k_;
+  std::vector<EllipsoidContact> work_out_;
   // Motion-bounded certificates. ell_motion_[i] bounds how far any surface
   // point of entry i has moved since the last list rebuild (translation
   // plus the chord 2 r_max sin(theta / 2) of its rotation, from the pose at

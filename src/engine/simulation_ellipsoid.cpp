@@ -161,20 +161,22 @@ void Simulation::pair_forces_ellipsoids() {
   update_ellipsoid_frames();
   counters_.ellipsoid_listed_pairs += static_cast<long long>(pairs_.size());
   const SpherePairView view(p, pairs_);
-  // Counted in registers, stored once (the counters live in memory the
-  // compiler cannot keep in registers across the loop's stores).
+  // Pass 1, every listed pair: those proved apart are done here; the pairs
+  // with a force to compute go to work_k_, in list order: k for a pair to
+  // search, -(k + 1) for a sphere-sphere pair of a mixed scene. Counted in
+  // registers, stored once (the counters live in memory the compiler cannot
+  // keep in registers across the loop's stores).
   long long certified = 0, skipped = 0;
+  work_k_.clear();  // capacity kept: no allocation in the step
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const int a = pairs_.first[k], b = pairs_.second[k];
     if (!is_ellipsoid(p, a) && !is_ellipsoid(p, b)) {
-      sphere_pair_force<true>(view, k, materials_, dt, cfg_.rolling, counters_.contacts_started,
-                              contact_power_);
+      work_k_.push_back(-static_cast<long long>(k) - 1);
       continue;
     }
     const Vec3 d = p.x[a] - p.x[b];
     const double rsum = p.radius[a] + p.radius[b];
     Vec3& warm = pair_warm_[k];
-    EllipsoidContact c;
     if (d.squaredNorm() < rsum * rsum) {
       // Inside the bounding spheres. Most such pairs of a bed are
       // neighbours, not contacts (5.6 of 6.6 a body in the vibrated bed),
@@ -192,17 +194,16 @@ void Simulation::pair_forces_ellipsoids() {
       } else if (warm.squaredNorm() > 0.25 &&
                  separates(wd = warm.dot(d), qa = quadratic_form(ell_msym_[a], warm),
                            qb = quadratic_form(ell_msym_[b], warm))) {
-        ++certified;  // apart: c stays "not touching"
+        ++certified;  // apart
         const double gap = (wd - std::sqrt(qa) - std::sqrt(qb)) / warm.norm();
         // Below a nanometre-scale gap (rounding of the bounds) no skip.
         pair_clear_[k] = gap > 1e-6 * rsum ? 0.5 * gap - moved : -1.0;
       } else {
-        // Otherwise the search, from the last normal; it returns at the
-        // first separating direction (exact_gap = false). It changes the
-        // normal, so an earlier proof no longer stands for the certificate.
+        // Otherwise the search (pass 2). It changes the normal, so an
+        // earlier proof no longer stands for the certificate.
         pair_clear_[k] = -1.0;
-        c = ellipsoid_ellipsoid(ell_frame_[a], ell_frame_[b], &warm, false);
-        count_search(c, p.gid[a], p.gid[b]);
+        work_k_.push_back(static_cast<long long>(k));
+        continue;
       }
     } else {
       // Bounding spheres apart: no contact, and the normal is forgotten,
@@ -211,6 +212,57 @@ void Simulation::pair_forces_ellipsoids() {
       warm.setZero();
       pair_clear_[k] = -1.0;
     }
+    if (pairs_.touching[k]) {
+      pairs_.touching[k] = 0;
+      pairs_.xi[k].setZero();
+      pairs_.roll[k].setZero();
+    }
+  }
+  // Pass 2, the searches, from the last normal; they return at the first
+  // separating direction (exact_gap = false). Persistent contacts (a last
+  // normal) are tracked kTrackBatch at a time (ellipsoid_track_batch, the
+  // same arithmetic as a single call); what a tracking step does not settle,
+  // and pairs without a last normal, take the full search.
+  work_out_.resize(work_k_.size());
+  TrackPair batch[kTrackBatch];
+  std::size_t slot[kTrackBatch];
+  int nb = 0;
+  auto run_batch = [&] {
+    EllipsoidContact res[kTrackBatch];
+    bool settled[kTrackBatch];
+    ellipsoid_track_batch(batch, nb, res, settled);
+    for (int l = 0; l < nb; ++l)
+      work_out_[slot[l]] = settled[l] ? res[l]
+                                      : ellipsoid_ellipsoid(*batch[l].a, *batch[l].b,
+                                                            batch[l].warm, false, false);
+    nb = 0;
+  };
+  for (std::size_t j = 0; j < work_k_.size(); ++j) {
+    if (work_k_[j] < 0) continue;
+    const std::size_t k = static_cast<std::size_t>(work_k_[j]);
+    const int a = pairs_.first[k], b = pairs_.second[k];
+    Vec3& warm = pair_warm_[k];
+    if (!(warm.squaredNorm() > 0.25)) {  // new pair: the cold start
+      work_out_[j] = ellipsoid_ellipsoid(ell_frame_[a], ell_frame_[b], &warm, false);
+      continue;
+    }
+    batch[nb] = TrackPair{&ell_frame_[a], &ell_frame_[b], &ell_msym_[a], &ell_msym_[b], &warm};
+    slot[nb++] = j;
+    if (nb == kTrackBatch) run_batch();
+  }
+  if (nb > 0) run_batch();
+  // Pass 3, the forces, in list order (the same order of the sums as one
+  // pass over the list).
+  for (std::size_t j = 0; j < work_k_.size(); ++j) {
+    if (work_k_[j] < 0) {
+      sphere_pair_force<true>(view, static_cast<std::size_t>(-work_k_[j] - 1), materials_, dt,
+                              cfg_.rolling, counters_.contacts_started, contact_power_);
+      continue;
+    }
+    const std::size_t k = static_cast<std::size_t>(work_k_[j]);
+    const int a = pairs_.first[k], b = pairs_.second[k];
+    const EllipsoidContact& c = work_out_[j];
+    count_search(c, p.gid[a], p.gid[b]);
     if (!c.touching || c.overlap <= 0.0) {
       if (pairs_.touching[k]) {
         pairs_.touching[k] = 0;

@@ -25,6 +25,15 @@ using scene_util::vec_node;
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
 
+// The metering input's angles are degrees, and say so in their key (issue
+// 25: `cone_angle: 1.0472`, meant as radians, was a 1 degree cone). The bare
+// name is refused with the one to write, before its value is read.
+void refuse_bare_angle(const InputNode& n, const std::string& key) {
+  if (n.has(key))
+    n.fail(key, "angles carry their unit in the key: write " + key +
+                    "_deg (degrees; the bare name is no longer read)");
+}
+
 // Point of the plate plane (y = 0) at radius r and angle phi from the bottom.
 Vec3 plate_point(double r, double phi) { return {r * std::sin(phi), 0.0, -r * std::cos(phi)}; }
 
@@ -370,15 +379,18 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
   // ---- suction model ----
   suction_.angular_velocity = av;
   suction_.start_time = t0;
-  suction_.cone_angle = mt.in_range("cone_angle", 0.0, 180.0, true, true) * kDeg;
+  refuse_bare_angle(mt, "cone_angle");
+  suction_.cone_angle = mt.in_range("cone_angle_deg", 0.0, 180.0, true, true) * kDeg;
   suction_.cone_depth = mt.in_range("cone_depth", 0.5e-3, 0.0, 1e9, false, true);
   const InputNode vac = mt.child("vacuum");
   suction_.pressure = vac.positive("negative_pressure");
-  suction_.start_angle = vac.in_range("start_angle", -180.0, 180.0, false, false) * kDeg;
-  suction_.cutoff_angle = vac.in_range("cutoff_angle", -180.0, 180.0, false, false) * kDeg;
+  refuse_bare_angle(vac, "start_angle");
+  refuse_bare_angle(vac, "cutoff_angle");
+  suction_.start_angle = vac.in_range("start_angle_deg", -180.0, 180.0, false, false) * kDeg;
+  suction_.cutoff_angle = vac.in_range("cutoff_angle_deg", -180.0, 180.0, false, false) * kDeg;
   if (suction_.cutoff_angle <= suction_.start_angle)
-    vac.fail("cutoff_angle",
-             "must be greater than start_angle (angles from the bottom, in the "
+    vac.fail("cutoff_angle_deg",
+             "must be greater than start_angle_deg (angles from the bottom, in the "
              "direction of rotation)");
   vac.finish();
   if (auto s = mt.optional_child("suction")) {
@@ -424,8 +436,10 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
     r.radius = rn.positive("radius");
     r.hole_diameter = rn.positive("hole_diameter");
     r.holes = static_cast<int>(rn.integer_in("holes", 1, 100000));
-    r.phase = rn.number("phase", 0.0) * kDeg;
-    r.scraper_angle = rn.in_range("scraper_angle", -180.0, 180.0, false, false) * kDeg;
+    refuse_bare_angle(rn, "phase");
+    refuse_bare_angle(rn, "scraper_angle");
+    r.phase = rn.number("phase_deg", 0.0) * kDeg;
+    r.scraper_angle = rn.in_range("scraper_angle_deg", -180.0, 180.0, false, false) * kDeg;
     r.scraper_clearance = rn.in_range("scraper_clearance", scr_clear, 0.0, 1.0, true, true);
     // The row's own free parameters of the suction model (default: the
     // scene-wide metering.suction ones).
@@ -545,13 +559,15 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
   if (auto d = mt.optional_child("drop")) {
     drop_.inlet_height = d->number("inlet_height", drop_.inlet_height);
     drop_.tube_length = d->positive("tube_length", drop_.tube_length);
-    drop_.tube_angle = d->in_range("tube_angle", 60.0, 0.0, 90.0, true, false) * kDeg;
+    refuse_bare_angle(*d, "tube_angle");
+    refuse_bare_angle(*d, "release_angle_std");
+    drop_.tube_angle = d->in_range("tube_angle_deg", 60.0, 0.0, 90.0, true, false) * kDeg;
     drop_.tube_friction = d->in_range("tube_friction", drop_.tube_friction, 0.0, 1e9, false, true);
     drop_.outlet_height = d->positive("outlet_height", drop_.outlet_height);
     // Scatter of the release and the tube transit (seed_transit.hpp); both
     // default to 0, the deterministic drop.
     scatter_.release_angle_std =
-        d->in_range("release_angle_std", 0.0, 0.0, 30.0, false, false) * kDeg;
+        d->in_range("release_angle_std_deg", 0.0, 0.0, 30.0, false, false) * kDeg;
     scatter_.tube_time_cv = d->in_range("tube_time_cv", 0.0, 0.0, 1.0, false, false);
     const long long sseed = d->integer("scatter_seed", 1);
     if (sseed < 0) d->fail("scatter_seed", "must be >= 0");
@@ -670,7 +686,7 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
               hp.x() <= bx1 && hp.z() >= floor && hp.z() <= settled_top_ - d_mean;
     }
     if (!fills)
-      mt_vac.fail("start_angle", "the vacuum sector never reaches the seed box: row '" + r.name +
+      mt_vac.fail("start_angle_deg", "the vacuum sector never reaches the seed box: row '" + r.name +
                                      "' passes through no filled part of the box with the "
                                      "vacuum on (it must dip one seed diameter into the "
                                      "settled bed, estimated top z = " +
@@ -678,7 +694,7 @@ MeteringScene::MeteringScene(const InputNode& root, MPI_Comm comm) : comm_(comm)
                                      "; raise metering.seeds.count or lower the row)");
   }
   if (suction_.cutoff_angle + 2.0 * kPi / rows_[0].holes > kPi)
-    mt_vac.fail("cutoff_angle", "must be at least one hole pitch below 180 deg");
+    mt_vac.fail("cutoff_angle_deg", "must be at least one hole pitch below 180 deg");
 
   // ---- simulation.domain and duration when not given ----
   const double R = 0.5 * diameter;

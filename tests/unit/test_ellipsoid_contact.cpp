@@ -700,6 +700,68 @@ TEST(EllipsoidContact, StepLoopFormIsTheExactSearch) {
       last_angle, max_dov);
 }
 
+// The engine tracks persistent contacts four pairs at a time
+// (ellipsoid_track_batch); every lane must give the bits of a single call
+// of the step loop's form, whatever its batch-mates, and a pair the
+// tracking step does not settle (a last normal far off) is left to the full
+// search, which then agrees with the exact one.
+TEST(EllipsoidContact, TrackingBatchIsTheSingleCallBitForBit) {
+  std::mt19937 g(23);
+  int settled_n = 0, unsettled_n = 0, touching_n = 0;
+  for (int round = 0; round < 200; ++round) {
+    EllipsoidFrame fa[kTrackBatch], fb[kTrackBatch];
+    Sym3 sa[kTrackBatch], sb[kTrackBatch];
+    Vec3 w_batch[kTrackBatch], w_single[kTrackBatch], w_given[kTrackBatch];
+    TrackPair pairs[kTrackBatch];
+    const int count = 1 + round % kTrackBatch;
+    for (int l = 0; l < count; ++l) {
+      const Ellipsoid a = rice(Vec3::Zero(), random_quat(g));
+      Ellipsoid b = rice(Vec3::Zero(), random_quat(g));
+      const Vec3 u = random_unit(g);
+      b.center = -(h(shape(a), u) + h(shape(b), u) + (l % 2 ? 0.05 : -0.05)) * u;
+      fa[l] = ellipsoid_frame(a), fb[l] = ellipsoid_frame(b);
+      sa[l] = sym3(fa[l].M), sb[l] = sym3(fb[l].M);
+      // The exact normal moved a little (a persistent contact) or, every
+      // seventh pair, far (1 rad: not a tracking step).
+      Vec3 w = Vec3::Zero();
+      ellipsoid_ellipsoid(fa[l], fb[l], &w, true);
+      const double tilt = (round * kTrackBatch + l) % 7 == 0 ? 1.0 : 3e-4;
+      w = Quat(Eigen::AngleAxisd(tilt, random_unit(g))) * w;
+      w_batch[l] = w_single[l] = w_given[l] = w;
+      pairs[l] = TrackPair{&fa[l], &fb[l], &sa[l], &sb[l], &w_batch[l]};
+    }
+    EllipsoidContact out[kTrackBatch];
+    bool settled[kTrackBatch];
+    ellipsoid_track_batch(pairs, count, out, settled);
+    for (int l = 0; l < count; ++l) {
+      const EllipsoidContact single = ellipsoid_ellipsoid(fa[l], fb[l], &w_single[l], false);
+      if (!settled[l]) {
+        ++unsettled_n;
+        EXPECT_EQ(w_batch[l], w_given[l]);  // left untouched for the full search
+        const EllipsoidContact full =
+            ellipsoid_ellipsoid(fa[l], fb[l], &w_batch[l], false, false);
+        EXPECT_EQ(full.overlap, single.overlap);
+        EXPECT_EQ(full.normal, single.normal);
+        continue;
+      }
+      ++settled_n;
+      touching_n += out[l].touching;
+      EXPECT_EQ(out[l].touching, single.touching);
+      EXPECT_EQ(out[l].overlap, single.overlap);
+      EXPECT_EQ(out[l].normal, single.normal);
+      EXPECT_EQ(out[l].point, single.point);
+      EXPECT_EQ(out[l].r_eff, single.r_eff);
+      EXPECT_EQ(out[l].iterations, single.iterations);
+      EXPECT_EQ(w_batch[l], w_single[l]);
+    }
+  }
+  std::printf("[tracking batch] %d settled (%d touching), %d left to the full search\n", settled_n,
+              touching_n, unsettled_n);
+  EXPECT_GT(settled_n, 300);
+  EXPECT_GT(unsettled_n, 30);
+  EXPECT_GT(touching_n, 150);
+}
+
 TEST(EllipsoidContact, CurvatureRadii) {
   // Tip of semi-axis a: principal radii b^2/a and c^2/a, Gaussian radius
   // b c / a (1e-12). Elsewhere K = 1 / (a^2 b^2 c^2 (x^2/a^4 + y^2/b^4 +

@@ -232,7 +232,7 @@ TEST(MeteringScene, BadInputsNameTheirKey) {
   // Overlapping holes: 60 holes of 1.1 mm on a 5 mm circle.
   EXPECT_NE(error_of({"metering.rows.0.radius=0.005"}).find("overlap"), std::string::npos);
   // Inner row on top of the outer one.
-  EXPECT_NE(error_of({"metering.rows.1.radius=0.0752", "metering.rows.1.phase=0"}).find("overlap"),
+  EXPECT_NE(error_of({"metering.rows.1.radius=0.0752", "metering.rows.1.phase_deg=0"}).find("overlap"),
             std::string::npos);
   // AV and belt speed <= 0.
   EXPECT_NE(error_of({"metering.plate.angular_velocity=0"}).find("angular_velocity"),
@@ -242,11 +242,24 @@ TEST(MeteringScene, BadInputsNameTheirKey) {
   EXPECT_NE(error_of({"metering.belt.speed=0"}).find("belt.speed"), std::string::npos);
   // A vacuum sector that never reaches the seed box.
   const std::string e =
-      error_of({"metering.vacuum.start_angle=90", "metering.vacuum.cutoff_angle=120"});
+      error_of({"metering.vacuum.start_angle_deg=90", "metering.vacuum.cutoff_angle_deg=120"});
   EXPECT_NE(e.find("never reaches the seed box"), std::string::npos) << e;
   EXPECT_NE(e.find("metering_demo.yaml:"), std::string::npos) << e;
   // Cut-off before start.
-  EXPECT_NE(error_of({"metering.vacuum.cutoff_angle=-40"}).find("cutoff_angle"), std::string::npos);
+  EXPECT_NE(error_of({"metering.vacuum.cutoff_angle_deg=-40"}).find("cutoff_angle_deg"),
+            std::string::npos);
+  // Angles say their unit (issue 25): a bare angle key is refused, naming
+  // the key to write, wherever it sits.
+  for (const char* set : {"metering.cone_angle=1.0472", "metering.vacuum.start_angle=-35",
+                          "metering.vacuum.cutoff_angle=100", "metering.rows.0.scraper_angle=56",
+                          "metering.rows.1.phase=3", "metering.drop.tube_angle=60",
+                          "metering.drop.release_angle_std=0.5"}) {
+    const std::string key = std::string(set).substr(0, std::string(set).find('='));
+    const std::string bare = key.substr(key.rfind('.') + 1);
+    const std::string err = error_of({set});
+    EXPECT_NE(err.find(key.substr(std::string("metering.").size())), std::string::npos) << err;
+    EXPECT_NE(err.find("write " + bare + "_deg"), std::string::npos) << err;
+  }
   // The valid file builds.
   EXPECT_EQ(error_of({}), "");
 }
