@@ -15,7 +15,7 @@ PHASES = [
     ("pair loop: bounding spheres, certificate, Hertz-Mindlin",
      r"pair_forces_ellipsoids|ellipsoid_support\b|entry_ellipsoid|sphere_pair_loop|sphere_pair_force"),
     ("contact point search (Newton) and curvature",
-     r"minimise|::solve|::value|add_norm|ldlt|LDLT|any_perpendicular|hypot|ellipsoid_ellipsoid|equivalent_radius|tangent_basis"),
+     r"minimise|::solve|::value|add_norm|ldlt|LDLT|any_perpendicular|hypot|ellipsoid_ellipsoid|ellipsoid_track_batch|equivalent_radius|tangent_basis"),
     ("per-body frames (R, M) / sub-sphere positions",
      r"ellipsoid_frame|update_ellipsoid_frames|update_contact_view|anonymous namespace\)::rotation|toRotationMatrix"),
     ("rigid-body rotation (free_rotate, omega)", r"free_rotate|sincos|__sin|__cos|angular_velocity"),

@@ -718,7 +718,7 @@ TEST(EllipsoidContact, TrackingBatchIsTheSingleCallBitForBit) {
       const Ellipsoid a = rice(Vec3::Zero(), random_quat(g));
       Ellipsoid b = rice(Vec3::Zero(), random_quat(g));
       const Vec3 u = random_unit(g);
-      b.center = -(h(shape(a), u) + h(shape(b), u) + (l % 2 ? 0.05 : -0.05)) * u;
+      b.center = -(h(shape(a), u) + h(shape(b), u) + (l % 2 ? 0.05 : -0.3)) * u;
       fa[l] = ellipsoid_frame(a), fb[l] = ellipsoid_frame(b);
       sa[l] = sym3(fa[l].M), sb[l] = sym3(fb[l].M);
       // The exact normal moved a little (a persistent contact) or, every
