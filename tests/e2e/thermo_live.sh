@@ -22,7 +22,9 @@ nrows() { if [ -f "$1" ]; then echo $(($(wc -l <"$1") - 1)); else echo 0; fi; }
 pid=$!
 for _ in $(seq 1 300); do [ "$(nrows "$OUT/thermo.csv")" -ge 20 ] && break; sleep 0.1; done
 n1=$(nrows "$OUT/thermo.csv")
-sleep 1
+# Until it has grown (not a fixed sleep: a fast machine runs the whole
+# scene in about 1.5 s, and a stop after the end tests nothing).
+for _ in $(seq 1 200); do [ "$(nrows "$OUT/thermo.csv")" -gt "$n1" ] && break; sleep 0.02; done
 n2=$(nrows "$OUT/thermo.csv")
 kill -TERM "$pid"
 wait "$pid"
@@ -30,7 +32,7 @@ code=$?
 n3=$(nrows "$OUT/thermo.csv")
 if [ "$n1" -ge 20 ] && [ "$n2" -gt "$n1" ] && [ "$code" -eq 143 ] && [ "$n3" -ge "$n2" ] &&
   [ "$n3" -lt 799 ]; then
-  e2e_pass "thermo.csv grows during the run ($n1 -> $n2 rows in 1 s) and keeps $n3 rows after SIGTERM"
+  e2e_pass "thermo.csv grows during the run ($n1 -> $n2 rows) and keeps $n3 rows after SIGTERM"
 else
   e2e_fail "thermo.csv during the run: rows $n1, $n2, after the stop $n3 (exit $code, want 143)" \
     "$(tail -3 "$WORK/run.out")"
