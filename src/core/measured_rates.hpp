@@ -9,10 +9,11 @@
 // in k from the two nearest rows. Keep the clump rows in increasing k.
 //
 // How the figure is measured (scaling/shapes/README.md, "Cost"): (wall time -
-// output time) / sum over steps of the bodies, from summary.json's cost block,
-// 1 rank, median over the timed runs. A body is one seed, whatever its
-// sub-spheres. The machine was shared (1-minute load 2 to 11): single runs
-// varied 2-3x, so an estimate from these rates is good to that factor.
+// output time) / sum over steps of the bodies, from summary.json's cost block
+// (the segment's wall time of a continued run), 1 rank, median over the timed
+// runs. A body is one seed, whatever its sub-spheres. Another machine runs at
+// another rate (the session-8 machine was 2.7-5x slower), so an estimate
+// from these rates is good to a factor of a few.
 #include <array>
 
 namespace seeddem::measured {
@@ -26,27 +27,24 @@ struct BodyStepRate {
   const char* source;       // where the number comes from (printed by `seeddem check`)
 };
 
-// All rows: the shape study's vibrated bed (inputs/shape_study_bed.yaml: 600
-// rice-sized seeds, 5 MPa, bottom vibrated 11 Hz 2 mm), 1 rank on the 2-core
-// development machine, median of 4 timed runs; clumps are chain fills.
-// scripts: scaling/shapes/run_shape_study.py; table committed 2026-12-13
-// (commit c46a40a), column "us / particle-step" of the "Vibrated bed" table.
-inline constexpr const char* kShapeStudyBed = "scaling/shapes/README.md";
-inline constexpr const char* kShapeBenchBed = "scaling/shapes/README.md";  // its "Ellipsoid cost"
+// All rows: one run of the shape bench (inputs/shape_bench_bed.yaml: 5000
+// rice seeds poured into a 150 x 100 mm box, 5 MPa, bottom vibrated 11 Hz
+// 2 mm; each variant's first vibration cycle from its settled checkpoint),
+// 1 rank on the 2-core development machine, median of 3 interleaved rounds,
+// 2026-12-23, commit b203a72 (scaling/shapes/run_shape_bench.py, log
+// scaling/shapes/shape_bench_rates_session12.md). The machine was shared:
+// the k = 9 rounds ranged 0.565-0.753, and a quieter run of the same binary
+// an hour earlier gave sphere 0.077, k = 9 0.440, ellipsoid 0.380
+// (scaling/shapes/README.md, "Session 12"). Clumps are chain fills.
+inline constexpr const char* kShapeBenchBed = "scaling/shapes/README.md";
 inline constexpr std::array kBodyStepRates = {
-    BodyStepRate{RateShape::sphere, 0, 0.21, kShapeStudyBed},        // bed, 2026-12-13
-    BodyStepRate{RateShape::multisphere, 3, 0.759, kShapeStudyBed},  // bed ms3, 2026-12-13
-    BodyStepRate{RateShape::multisphere, 5, 0.737, kShapeStudyBed},  // bed ms5, 2026-12-13
-    BodyStepRate{RateShape::multisphere, 9, 1.21, kShapeStudyBed},   // bed ms9, 2026-12-13
-    BodyStepRate{RateShape::multisphere, 15, 1.81, kShapeStudyBed},  // bed ms15, 2026-12-13
-    BodyStepRate{RateShape::multisphere, 21, 3.16, kShapeStudyBed},  // bed ms21, 2026-12-13
-    // The true ellipsoid after issue 19's fast contact path: the 5000-seed
-    // bed (inputs/shape_bench_bed.yaml, scaling/shapes/run_shape_bench.py,
-    // first vibration cycle, 1 rank, median of 3, 2026-12-19; was 4.81 on
-    // the same bed before, 4.09 in the 600-seed study bed). The clump rows
-    // are still the 600-seed bed's: on the 5000-seed bed k = 9 measured
-    // 2.57 (2.1 x its row), so clump estimates of deep beds are low.
-    BodyStepRate{RateShape::ellipsoid, 0, 2.07, kShapeBenchBed},
+    BodyStepRate{RateShape::sphere, 0, 0.090, kShapeBenchBed},
+    BodyStepRate{RateShape::multisphere, 3, 0.216, kShapeBenchBed},
+    BodyStepRate{RateShape::multisphere, 5, 0.303, kShapeBenchBed},
+    BodyStepRate{RateShape::multisphere, 9, 0.676, kShapeBenchBed},
+    BodyStepRate{RateShape::multisphere, 15, 1.459, kShapeBenchBed},
+    BodyStepRate{RateShape::multisphere, 21, 2.150, kShapeBenchBed},
+    BodyStepRate{RateShape::ellipsoid, 0, 0.407, kShapeBenchBed},
 };
 
 // Parallel efficiency assumed for `seeddem check --ranks N` (wall time =

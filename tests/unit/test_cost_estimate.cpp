@@ -74,7 +74,7 @@ TEST(CostEstimate, SumsBodiesTimesStepsTimesRateOverTheInsertions) {
   EXPECT_NEAR(one.core_seconds, 600.0 * steps * table(RateShape::ellipsoid) * 1e-6, 1e-9);
   EXPECT_NEAR(one.wall_hours(2), one.core_hours() / (2 * measured::kAssumedParallelEfficiency),
               1e-15);
-  // "1.20e7 body-steps, ~0.014 core-hours at 4.09 us/body-step (ellipsoid, measured: ...)"
+  // "1.20e7 body-steps, ~0.0014 core-hours at 0.407 us/body-step (ellipsoid, measured: ...)"
   const std::string line = one.summary_line();
   EXPECT_EQ(line.rfind("1.20e7 body-steps, ~", 0), 0u) << line;
   EXPECT_NE(line.find(" core-hours at "), std::string::npos) << line;
