@@ -18,6 +18,19 @@ double sphere_mass(double r, double rho) { return rho * 4.0 / 3.0 * std::numbers
 // mean a bug, not bad luck.
 constexpr double kMinAcceptance = 1e-3;
 double draw_radius(const InsertionSpec& s, std::mt19937_64& rng) {
+  if (!s.table_radius.empty()) {
+    // Number probabilities of the table: w_i / r_i^3, normalised.
+    double total = 0;
+    for (std::size_t i = 0; i < s.table_radius.size(); ++i)
+      total += s.table_mass_fraction[i] / std::pow(s.table_radius[i], 3);
+    const double u = std::uniform_real_distribution<double>(0.0, total)(rng);
+    double c = 0;
+    for (std::size_t i = 0; i < s.table_radius.size(); ++i) {
+      c += s.table_mass_fraction[i] / std::pow(s.table_radius[i], 3);
+      if (u < c) return s.table_radius[i];
+    }
+    return s.table_radius.back();
+  }
   if (s.radius_std <= 0) return s.radius_mean;
   std::normal_distribution<double> nd(s.radius_mean, s.radius_std);
   for (long tries = 0; tries < 10000000; ++tries) {
@@ -39,13 +52,22 @@ double max_radius(const InsertionSpec& s) {
   return s.radius_std > 0 ? s.radius_max : s.radius_mean;
 }
 
+// The number mean of r^3 of a table (a particle's mean volume / (4/3 pi)):
+// with sum w_i = 1, E[r^3] = 1 / sum (w_i / r_i^3).
+double mean_r3(const InsertionSpec& s) {
+  double inv = 0;
+  for (std::size_t i = 0; i < s.table_radius.size(); ++i)
+    inv += s.table_mass_fraction[i] / std::pow(s.table_radius[i], 3);
+  return 1.0 / inv;
+}
+
 bool enough(const InsertionSpec& s, long long n, double mass) {
   return s.count > 0 ? n >= s.count : mass >= s.total_mass;
 }
 }  // namespace
 
 double radius_acceptance(const InsertionSpec& s) {
-  if (s.radius_std <= 0) return 1.0;
+  if (s.radius_std <= 0 || !s.table_radius.empty()) return 1.0;
   const auto cdf = [&](double x) {
     return 0.5 * std::erfc(-(x - s.radius_mean) / (s.radius_std * std::numbers::sqrt2));
   };
@@ -76,9 +98,11 @@ std::string insertion_refusal(const InsertionSpec& s) {
       return o.str();
     }
   } else {
-    const double r3 = s.radius_mean * s.radius_mean * s.radius_mean;
-    const double v_mean =
-        4.0 / 3.0 * std::numbers::pi * r3 * (1.0 + 3.0 * std::pow(s.radius_std / s.radius_mean, 2));
+    const double v_mean = !s.table_radius.empty()
+                              ? 4.0 / 3.0 * std::numbers::pi * mean_r3(s)
+                              : 4.0 / 3.0 * std::numbers::pi *
+                                    (s.radius_mean * s.radius_mean * s.radius_mean) *
+                                    (1.0 + 3.0 * std::pow(s.radius_std / s.radius_mean, 2));
     const double v_region = (s.hi - s.lo).prod();
     const double fraction = static_cast<double>(estimate_count(s)) * v_mean / v_region;
     if (!(fraction <= kRsaJamming)) {
@@ -94,8 +118,10 @@ std::string insertion_refusal(const InsertionSpec& s) {
 
 long long estimate_count(const InsertionSpec& s) {
   if (s.count > 0) return s.count;
-  const double m = sphere_mass(s.radius_mean, s.density) *
-                   (1.0 + 3.0 * std::pow(s.radius_std / s.radius_mean, 2));
+  const double m = !s.table_radius.empty()
+                       ? s.density * 4.0 / 3.0 * std::numbers::pi * mean_r3(s)
+                       : sphere_mass(s.radius_mean, s.density) *
+                             (1.0 + 3.0 * std::pow(s.radius_std / s.radius_mean, 2));
   const double n = std::ceil(s.total_mass / m);
   return n < 4e18 ? static_cast<long long>(n) : 4'000'000'000'000'000'000LL;  // saturated
 }

@@ -1,10 +1,12 @@
 #pragma once
 // Particle insertion into a box region: on a simple cubic lattice (with a
 // small jitter) or at random positions without overlap, a given count or a
-// target total mass, radii fixed or drawn from a truncated normal. Fully
+// target total mass, radii fixed, drawn from a truncated normal or from a
+// table of sizes and mass fractions. Fully
 // reproducible from `seed`.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/particles.hpp"
 
@@ -18,7 +20,14 @@ struct InsertionSpec {
   double radius_mean = 0;                 // m
   double radius_std = 0;                  // m (0: monodisperse)
   double radius_min = 0, radius_max = 0;  // truncation
-  Vec3 lo, hi;                            // region (centres stay r inside it)
+  // A particle size distribution from a table (LIGGGHTS' discrete
+  // distributions, EDEM's user-defined ones): radii with their mass
+  // fractions (summing to 1). When given, radii are drawn from it with
+  // number probabilities w_i / r_i^3 (normalised), and radius_mean,
+  // radius_std, radius_min, radius_max hold its number mean, standard
+  // deviation and extremes (for the spacing, skin and checks).
+  std::vector<double> table_radius, table_mass_fraction;
+  Vec3 lo, hi;  // region (centres stay r inside it)
   enum class Method { lattice, random } method = Method::lattice;
   double spacing = 0;  // lattice spacing (0: 2 r_max * 1.1)
   double jitter = 0;   // lattice jitter amplitude (m)

@@ -389,6 +389,36 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
         s.count = n < 4e18 ? static_cast<long long>(n) : 4'000'000'000'000'000'000LL;
         s.total_mass = 0;
       }
+    } else if (in.has("radius") && in.raw()["radius"].IsMap() && in.child("radius").has("table")) {
+      // A size distribution from a table: rows {radius, mass_fraction}.
+      const InputNode r = in.child("radius");
+      const std::vector<InputNode> rows = r.list("table");
+      if (rows.empty() || rows.size() > 1000)
+        r.fail("table", "give 1 to 1000 rows {radius: m, mass_fraction: 0..1}");
+      double sum = 0;
+      for (const InputNode& row : rows) {
+        s.table_radius.push_back(row.positive("radius"));
+        s.table_mass_fraction.push_back(row.in_range("mass_fraction", 0.0, 1.0, false, false));
+        row.finish();
+        sum += s.table_mass_fraction.back();
+      }
+      if (!(std::abs(sum - 1.0) <= 1e-6))
+        r.fail("table", "the mass fractions sum to " + std::to_string(sum) + ", not 1");
+      // Number moments and extremes (spacing, skin and checks use them).
+      double n = 0, m1 = 0, m2 = 0;
+      s.radius_min = s.radius_max = 0;
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        const double ri = s.table_radius[i], pi = s.table_mass_fraction[i] / (ri * ri * ri);
+        if (s.table_mass_fraction[i] <= 0) continue;
+        n += pi, m1 += pi * ri, m2 += pi * ri * ri;
+        s.radius_min = s.radius_min == 0 ? ri : std::min(s.radius_min, ri);
+        s.radius_max = std::max(s.radius_max, ri);
+      }
+      s.radius_mean = m1 / n;
+      s.radius_std = std::sqrt(std::max(0.0, m2 / n - s.radius_mean * s.radius_mean));
+      // One size only: a monodisperse insertion (std may round to a few ulp).
+      if (s.radius_min == s.radius_max) s.radius_std = 0, s.radius_mean = s.radius_min;
+      r.finish();
     } else if (in.has("radius") && in.raw()["radius"].IsMap()) {
       const InputNode r = in.child("radius");
       s.radius_mean = r.positive("mean");

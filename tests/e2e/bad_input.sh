@@ -162,6 +162,14 @@ MODE=run e2e_bg expect_bad set_misspelt_list "$TINY" insertion.0.radiuss set "di
   -- --set insertion.0.radiuss=0.002
 e2e_bg expect_bad set_bad_value "$TINY" insertion.0.radius "$(line_of "$TINY" "radius: 0.0018")" \
   "value from --set" "must be > 0" -- --set insertion.0.radius=-1
+# A size distribution from a table (issue 25): fractions that do not sum to
+# 1, a fraction above 1, a row without its radius.
+e2e_bg expect_bad psd_table_sum "$TINY" insertion.0.radius.table set "sum to 0.9" \
+  -- --set 'insertion.0.radius={table: [{radius: 0.0015, mass_fraction: 0.5}, {radius: 0.002, mass_fraction: 0.4}]}'
+e2e_bg expect_bad psd_table_fraction "$TINY" insertion.0.radius.table.1.mass_fraction set "1.5" \
+  -- --set 'insertion.0.radius={table: [{radius: 0.0015, mass_fraction: 0.5}, {radius: 0.002, mass_fraction: 1.5}]}'
+e2e_bg expect_bad psd_table_radius "$TINY" insertion.0.radius.table.0.radius set "" \
+  -- --set 'insertion.0.radius={table: [{mass_fraction: 1.0}]}' 
 e2e_bg expect_bad set_wrong_type "$TINY" simulation.duration "$(line_of "$TINY" "duration: 0.01")" \
   "value from --set" "expected a number" -- --set simulation.duration=abc
 e2e_bg expect_bad set_malformed "$TINY" insertion.0.count set "malformed value" \

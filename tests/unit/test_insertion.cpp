@@ -2,6 +2,8 @@
 // method, radii inside the truncation, reproducible from the seed.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "engine/insertion.hpp"
@@ -81,6 +83,45 @@ TEST(Insertion, RefusesWhatDoesNotFit) {
   s.count = 100000;
   Particles p;
   EXPECT_THROW(insert_particles(p, s, 0), std::runtime_error);
+}
+
+// A size distribution from a table (radii with mass fractions, as LIGGGHTS'
+// discrete distributions): the inserted mass splits by the table's
+// fractions (5000 particles: within 0.03 of each fraction, about 3 standard
+// deviations of the largest size's count), and the mass target's count
+// estimate is the table's mean particle mass.
+TEST(Insertion, SizeTableGivesItsMassFractions) {
+  InsertionSpec s = base_spec();
+  s.hi = Vec3(0.12, 0.12, 0.12);
+  s.table_radius = {0.001, 0.0015, 0.002};
+  s.table_mass_fraction = {0.2, 0.5, 0.3};
+  s.radius_mean = 0.0013;  // as the scene parser sets them: number moments, extremes
+  s.radius_std = 0.0003;
+  s.radius_min = 0.001;
+  s.radius_max = 0.002;
+  // Mean particle mass: rho 4/3 pi / sum(w_i / r_i^3).
+  double inv = 0;
+  for (int i = 0; i < 3; ++i) inv += s.table_mass_fraction[i] / std::pow(s.table_radius[i], 3);
+  const double m_mean = 1080 * 4.0 / 3.0 * std::numbers::pi / inv;
+  s.total_mass = 5000 * m_mean;
+  Particles p;
+  const auto r = insert_particles(p, s, 0);
+  EXPECT_GE(r.mass, s.total_mass);
+  EXPECT_NEAR(static_cast<double>(r.inserted), 5000.0, 5000.0 * 0.05);
+  EXPECT_NEAR(static_cast<double>(estimate_count(s)), 5000.0, 1.0);
+  double mass[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < p.n_local; ++i) {
+    int k = -1;
+    for (int j = 0; j < 3; ++j)
+      if (p.radius[i] == s.table_radius[j]) k = j;
+    ASSERT_GE(k, 0) << "radius " << p.radius[i] << " is not in the table";
+    mass[k] += p.mass[i];
+  }
+  for (int j = 0; j < 3; ++j) {
+    std::printf("[measured] size %.4f m: mass fraction %.4f (table %.2f)\n", s.table_radius[j],
+                mass[j] / r.mass, s.table_mass_fraction[j]);
+    EXPECT_NEAR(mass[j] / r.mass, s.table_mass_fraction[j], 0.03);
+  }
 }
 
 }  // namespace
