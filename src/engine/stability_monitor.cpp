@@ -19,6 +19,9 @@ double wall_surface_speed(const MotionLaw& m, double diagonal) {
     v += 2.0 * M_PI * m.frequency * m.amplitude;
   else if (m.translation == MotionLaw::Translation::linear)
     v += m.velocity.norm();
+  else if (m.translation == MotionLaw::Translation::table)
+    for (std::size_t i = 0; i + 1 < m.table_t.size(); ++i)  // the fastest segment
+      v = std::max(v, (m.table_d[i + 1] - m.table_d[i]).norm() / (m.table_t[i + 1] - m.table_t[i]));
   if (m.rotates) v += std::abs(m.angular_velocity) * diagonal;
   return v;
 }
@@ -253,8 +256,8 @@ StabilityVerdict StabilityMonitor::check(const Simulation& sim, int request) {
     if (v.max_speed > limits_.speed_warn && v.max_speed > 2.0 * speed_reported_) {
       speed_reported_ = v.max_speed;
       w += (w.empty() ? "" : "; ") + std::string("largest speed ") + num(v.max_speed) + " m/s (" +
-           locate(sim, 1, v.max_speed) + ") above guards.speed_warn " +
-           num(limits_.speed_warn) + " m/s";
+           locate(sim, 1, v.max_speed) + ") above guards.speed_warn " + num(limits_.speed_warn) +
+           " m/s";
     }
     if (v.lost > 0 && !lost_reported_) {
       lost_reported_ = true;

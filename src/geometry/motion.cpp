@@ -1,5 +1,6 @@
 #include "geometry/motion.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -17,6 +18,21 @@ Pose MotionLaw::pose(double t) const {
     const double tau = std::max(0.0, t - translation_start);
     d = tau * velocity;
     if (t >= translation_start) v = velocity;
+  } else if (translation == Translation::table) {
+    if (t <= table_t.front()) {
+      d = table_d.front();
+    } else if (t >= table_t.back()) {
+      d = table_d.back();
+    } else {
+      // The segment [t_i, t_i+1) holding t.
+      const std::size_t i =
+          static_cast<std::size_t>(std::upper_bound(table_t.begin(), table_t.end(), t) -
+                                   table_t.begin()) -
+          1;
+      const double h = table_t[i + 1] - table_t[i];
+      v = (table_d[i + 1] - table_d[i]) / h;
+      d = table_d[i] + (t - table_t[i]) * v;
+    }
   }
   if (rotates) {
     const double tau = std::max(0.0, t - rotation_start);

@@ -1,6 +1,8 @@
 #pragma once
 // Rigid motion of a wall: its pose (rotation R and translation c, so that a
 // body-frame point p sits at R p + c in the world) and its velocity field.
+#include <vector>
+
 #include "core/vec.hpp"
 
 namespace seeddem {
@@ -16,17 +18,23 @@ struct Pose {
   Vec3 velocity_at(const Vec3& x) const { return v_ref + omega.cross(x - ref); }
 };
 
-// Prescribed motion: an optional sinusoidal (or constant-velocity)
+// Prescribed motion: an optional sinusoidal, constant-velocity or tabulated
 // translation and an optional constant rotation about a fixed axis, each
 // starting at its own time. Body frame == world frame at t = 0.
 struct MotionLaw {
-  enum class Translation { none, sine, linear } translation = Translation::none;
+  enum class Translation { none, sine, linear, table } translation = Translation::none;
   Vec3 direction = Vec3::UnitZ();  // unit vector (sine)
   double amplitude = 0.0;          // m (sine): d(t) = A sin(2 pi f (t - t0) + phase) n
   double frequency = 0.0;          // Hz
   double phase = 0.0;              // rad
   Vec3 velocity = Vec3::Zero();    // m/s (linear)
   double translation_start = 0.0;  // s
+  // Tabulated (table): displacement table_d[i] from the input position at
+  // time table_t[i] (strictly increasing), linear in between (the velocity
+  // is the segment's slope); before the first time the first row's
+  // displacement, after the last the last row's, both at rest.
+  std::vector<double> table_t;
+  std::vector<Vec3> table_d;
 
   bool rotates = false;
   Vec3 axis = Vec3::UnitZ();  // unit

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -51,6 +52,61 @@ Material parse_material(const InputNode& n) {
   return m;
 }
 
+// A tabulated translation from a CSV file (relative paths: relative to the
+// scene file): rows "t, dx, dy, dz" (s, m), times strictly increasing, at
+// least 2 rows; a first line that is not numbers is a header, '#' starts a
+// comment. Every problem names the CSV's line and the key (exit 2).
+void read_motion_table(const InputNode& n, MotionLaw& m) {
+  const std::string file = n.string("file");
+  std::string path = file;
+  if (!file.empty() && file[0] != '/') {
+    const std::string& sf = n.file();
+    const auto slash = sf.rfind('/');
+    if (slash != std::string::npos) path = sf.substr(0, slash + 1) + file;
+  }
+  std::ifstream in(path);
+  if (!in) n.fail("file", "cannot open '" + path + "'");
+  std::string line;
+  int lineno = 0;
+  bool header = false;
+  constexpr std::size_t kMaxRows = 10000000;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    for (char& c : line)
+      if (c == ',' || c == ';' || c == '\t' || c == '\r') c = ' ';
+    std::istringstream row(line);
+    std::vector<std::string> tok;
+    for (std::string t; row >> t;) tok.push_back(t);
+    if (tok.empty()) continue;  // blank or comment
+    double v[4];
+    bool numeric = tok.size() == 4;
+    for (int k = 0; numeric && k < 4; ++k) {
+      char* end = nullptr;
+      v[k] = std::strtod(tok[k].c_str(), &end);
+      numeric = end != tok[k].c_str() && *end == '\0';
+    }
+    if (!numeric && m.table_t.empty() && !header) {
+      header = true;  // the first line of words: a header
+      continue;
+    }
+    if (!numeric)
+      n.fail("file", file + ":" + std::to_string(lineno) + ": expected 4 numbers t, dx, dy, dz");
+    if (!(std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]) && std::isfinite(v[3])))
+      n.fail("file", file + ":" + std::to_string(lineno) + ": not a finite number");
+    if (!m.table_t.empty() && !(v[0] > m.table_t.back()))
+      n.fail("file", file + ":" + std::to_string(lineno) + ": time " + std::to_string(v[0]) +
+                         " s does not follow " + std::to_string(m.table_t.back()) +
+                         " s (times must increase strictly)");
+    if (m.table_t.size() >= kMaxRows) n.fail("file", file + ": more than 1e7 rows");
+    m.table_t.push_back(v[0]);
+    m.table_d.emplace_back(v[1], v[2], v[3]);
+  }
+  if (m.table_t.size() < 2)
+    n.fail("file", file + ": " + std::to_string(m.table_t.size()) +
+                       " rows; a motion table needs at least 2 (t, dx, dy, dz)");
+}
+
 MotionLaw parse_motion(const InputNode& n) {
   MotionLaw m;
   if (auto s = n.optional_child("sine")) {
@@ -71,6 +127,13 @@ MotionLaw parse_motion(const InputNode& n) {
     m.velocity = l->vec3("velocity");
     m.translation_start = l->number("start", 0.0);
     l->finish();
+  }
+  if (auto tb = n.optional_child("table")) {
+    if (m.translation != MotionLaw::Translation::none)
+      tb->fail("", "give one of 'sine', 'linear' or 'table'");
+    m.translation = MotionLaw::Translation::table;
+    read_motion_table(*tb, m);
+    tb->finish();
   }
   if (auto r = n.optional_child("rotation")) {
     m.rotates = true;

@@ -162,6 +162,21 @@ MODE=run e2e_bg expect_bad set_misspelt_list "$TINY" insertion.0.radiuss set "di
   -- --set insertion.0.radiuss=0.002
 e2e_bg expect_bad set_bad_value "$TINY" insertion.0.radius "$(line_of "$TINY" "radius: 0.0018")" \
   "value from --set" "must be > 0" -- --set insertion.0.radius=-1
+# Tabulated wall motion (issue 25): the CSV's line is named with the key.
+printf 't,dx,dy,dz\n0,0,0,0\n0.01,0,0,0.001\n0.01,0,0,0.002\n' >"$WORK/motion_back.csv"
+printf '0,0,0,0\n' >"$WORK/motion_one.csv"
+printf '0,0,0,0\n0.01,0,zero,0\n' >"$WORK/motion_word.csv"
+e2e_bg expect_bad motion_table_time "$TINY" walls.0.motion.table.file set \
+  "motion_back.csv:4: time 0.010000 s does not follow" \
+  -- --set "walls.0.motion={table: {file: $WORK/motion_back.csv}}"
+e2e_bg expect_bad motion_table_rows "$TINY" walls.0.motion.table.file set "1 rows" \
+  -- --set "walls.0.motion={table: {file: $WORK/motion_one.csv}}"
+e2e_bg expect_bad motion_table_word "$TINY" walls.0.motion.table.file set "motion_word.csv:2: expected 4 numbers" \
+  -- --set "walls.0.motion={table: {file: $WORK/motion_word.csv}}"
+e2e_bg expect_bad motion_table_missing "$TINY" walls.0.motion.table.file set "cannot open" \
+  -- --set "walls.0.motion={table: {file: $WORK/nowhere.csv}}"
+e2e_bg expect_bad motion_table_and_sine "$TINY" walls.0.motion.table set "one of 'sine', 'linear' or 'table'" \
+  -- --set "walls.0.motion={sine: {direction: [0, 0, 1], amplitude: 0.001, frequency: 10}, table: {file: $WORK/motion_one.csv}}"
 # A size distribution from a table (issue 25): fractions that do not sum to
 # 1, a fraction above 1, a row without its radius.
 e2e_bg expect_bad psd_table_sum "$TINY" insertion.0.radius.table set "sum to 0.9" \
@@ -302,4 +317,12 @@ else
   e2e_fail "unwritable_out" "${problems[@]}" "stderr: $(cat "$WORK/unwritable.err")"
 fi
 
+# ... and a good motion table passes check, with a header and a comment.
+printf '# the shake, mm\nt,dx,dy,dz\n0,0,0,0\n0.01,0,0,0.001\n0.02,0,0,0\n' >"$WORK/motion_ok.csv"
+if "$SEEDDEM" check "$TINY" --set "walls.0.motion={table: {file: $WORK/motion_ok.csv}}" \
+  >"$WORK/motion_ok.out" 2>&1; then
+  e2e_pass "a motion table of 3 rows with a header and a comment passes check"
+else
+  e2e_fail "a good motion table" "$(tail -3 "$WORK/motion_ok.out")"
+fi
 e2e_finish

@@ -112,5 +112,44 @@ TEST(Walls, MovingMeshCarriesSphereToRollingSpeed) {
   EXPECT_NEAR(v - w * R, V, 0.01 * V);  // contact point moves with the belt
 }
 
+// A tabulated translation (walls.N.motion.table): the rows' displacements
+// at their times, linear in between with the segment's slope as the
+// velocity, held (at rest) before the first and after the last row; a
+// table sampled from a sine reproduces the sine's pose to the interpolation
+// error h^2 A w^2 / 8.
+TEST(Walls, TabulatedMotionInterpolatesItsRows) {
+  MotionLaw m;
+  m.translation = MotionLaw::Translation::table;
+  m.table_t = {0.1, 0.2, 0.4};
+  m.table_d = {Vec3(0, 0, 0.001), Vec3(0, 0, 0.003), Vec3(0.002, 0, 0.003)};
+  EXPECT_EQ(m.pose(0.0).c, Vec3(0, 0, 0.001));  // before: the first row, at rest
+  EXPECT_EQ(m.pose(0.0).v_ref, Vec3::Zero());
+  EXPECT_NEAR((m.pose(0.15).c - Vec3(0, 0, 0.002)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((m.pose(0.15).v_ref - Vec3(0, 0, 0.02)).norm(), 0.0, 1e-13);
+  EXPECT_NEAR((m.pose(0.3).c - Vec3(0.001, 0, 0.003)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((m.pose(0.3).v_ref - Vec3(0.01, 0, 0)).norm(), 0.0, 1e-13);
+  EXPECT_EQ(m.pose(0.2).c, Vec3(0, 0, 0.003));      // a row's own time: its displacement
+  EXPECT_EQ(m.pose(1.0).c, Vec3(0.002, 0, 0.003));  // after: the last row, at rest
+  EXPECT_EQ(m.pose(1.0).v_ref, Vec3::Zero());
+  // The tray's shake (2 mm, 11 Hz) tabulated every 0.1 ms.
+  MotionLaw sine, tab;
+  sine.translation = MotionLaw::Translation::sine;
+  sine.direction = Vec3::UnitZ();
+  sine.amplitude = 0.002;
+  sine.frequency = 11;
+  tab.translation = MotionLaw::Translation::table;
+  const double h = 1e-4;
+  for (int i = 0; i <= 2000; ++i) {
+    tab.table_t.push_back(i * h);
+    tab.table_d.push_back(sine.pose(i * h).c);
+  }
+  const double w = 2 * std::numbers::pi * 11, bound = h * h * 0.002 * w * w / 8;
+  double worst = 0;
+  for (double t = 0.0; t < 0.2; t += 0.37e-5)
+    worst = std::max(worst, (tab.pose(t).c - sine.pose(t).c).norm());
+  EXPECT_LT(worst, 1.01 * bound);
+  EXPECT_GT(worst, 0.5 * bound);  // the bound is tight: the interpolation is really linear
+}
+
 }  // namespace
 }  // namespace seeddem
