@@ -126,12 +126,13 @@ inline void axis_flow_lanes(double h, RotLanes& r) {
 }
 }  // namespace
 
-void free_rotate_batch(Quat* const q[], const Vec3* const L_world[], const Vec3* const inv_I[],
-                       Vec3* const omega[], int count, double dt) {
-  RotLanes r;
-  double L[3][kRotateBatch];
+namespace {
+// A batch's lanes from its bodies (idle lanes: identity, no momentum), with
+// L_world in L and its body components in r.lb.
+void load_lanes(const Quat* const q[], const Vec3* const L_world[], const Vec3* const inv_I[],
+                int count, RotLanes& r, double (&L)[3][kRotateBatch]) {
   for (int l = 0; l < kRotateBatch; ++l) {
-    const bool on = l < count;  // idle lanes: identity, no momentum
+    const bool on = l < count;
     r.w[l] = on ? q[l]->w() : 1.0;
     for (int d = 0; d < 3; ++d) {
       r.v[d][l] = on ? q[l]->vec()[d] : 0.0;
@@ -139,7 +140,24 @@ void free_rotate_batch(Quat* const q[], const Vec3* const L_world[], const Vec3*
       r.ii[d][l] = on ? (*inv_I[l])[d] : 0.0;
     }
   }
-  rotate_lanes(r, -1.0, L, r.lb);  // body components of L
+  rotate_lanes(r, -1.0, L, r.lb);
+}
+
+// omega = q diag(inv_I) L_body of every lane, stored for the first count.
+void store_omega(const RotLanes& r, Vec3* const omega[], int count) {
+  double wb[3][kRotateBatch], ww[3][kRotateBatch];
+  for (int d = 0; d < 3; ++d)
+    for (int l = 0; l < kRotateBatch; ++l) wb[d][l] = r.ii[d][l] * r.lb[d][l];
+  rotate_lanes(r, 1.0, wb, ww);
+  for (int l = 0; l < count; ++l) *omega[l] = Vec3(ww[0][l], ww[1][l], ww[2][l]);
+}
+}  // namespace
+
+void free_rotate_batch(Quat* const q[], const Vec3* const L_world[], const Vec3* const inv_I[],
+                       Vec3* const omega[], int count, double dt) {
+  RotLanes r;
+  double L[3][kRotateBatch];
+  load_lanes(q, L_world, inv_I, count, r, L);
   // The series covers half-angles up to 0.1 rad (every half-flow turns by
   // at most |Lb_k| inv_I_k dt / 2, and Lb_k is the one component a flow
   // about k keeps); a faster body sends the batch to the scalar path.
@@ -167,35 +185,19 @@ void free_rotate_batch(Quat* const q[], const Vec3* const L_world[], const Vec3*
     r.w[l] *= inv;
     for (int d = 0; d < 3; ++d) r.v[d][l] *= inv;
   }
-  double wb[3][kRotateBatch], ww[3][kRotateBatch];
-  for (int d = 0; d < 3; ++d)
-    for (int l = 0; l < kRotateBatch; ++l) wb[d][l] = r.ii[d][l] * r.lb[d][l];
-  rotate_lanes(r, 1.0, wb, ww);
+  store_omega(r, omega, count);
   for (int l = 0; l < count; ++l) {
     q[l]->w() = r.w[l];
     q[l]->vec() = Vec3(r.v[0][l], r.v[1][l], r.v[2][l]);
-    *omega[l] = Vec3(ww[0][l], ww[1][l], ww[2][l]);
   }
 }
 
 void angular_velocity_batch(const Quat* const q[], const Vec3* const L_world[],
                             const Vec3* const inv_I[], Vec3* const omega[], int count) {
   RotLanes r;
-  double L[3][kRotateBatch], wb[3][kRotateBatch], ww[3][kRotateBatch];
-  for (int l = 0; l < kRotateBatch; ++l) {
-    const bool on = l < count;
-    r.w[l] = on ? q[l]->w() : 1.0;
-    for (int d = 0; d < 3; ++d) {
-      r.v[d][l] = on ? q[l]->vec()[d] : 0.0;
-      L[d][l] = on ? (*L_world[l])[d] : 0.0;
-      r.ii[d][l] = on ? (*inv_I[l])[d] : 0.0;
-    }
-  }
-  rotate_lanes(r, -1.0, L, r.lb);
-  for (int d = 0; d < 3; ++d)
-    for (int l = 0; l < kRotateBatch; ++l) wb[d][l] = r.ii[d][l] * r.lb[d][l];
-  rotate_lanes(r, 1.0, wb, ww);
-  for (int l = 0; l < count; ++l) *omega[l] = Vec3(ww[0][l], ww[1][l], ww[2][l]);
+  double L[3][kRotateBatch];
+  load_lanes(q, L_world, inv_I, count, r, L);
+  store_omega(r, omega, count);
 }
 
 Vec3 angular_velocity(const Quat& q, const Vec3& L_world, const Vec3& inv_I) {

@@ -13,6 +13,26 @@
 namespace seeddem {
 
 namespace {
+// The turning bodies `idx` of p, kRotateBatch at a time: fn(q, L, inv_I,
+// omega, count) with their pointers (core/rigid_body.hpp's batch forms).
+template <class Fn>
+void rotation_batches(Particles& p, const std::vector<int>& idx, Fn fn) {
+  for (std::size_t b = 0; b < idx.size(); b += kRotateBatch) {
+    const int count = static_cast<int>(std::min<std::size_t>(kRotateBatch, idx.size() - b));
+    Quat* q[kRotateBatch];
+    const Vec3 *L[kRotateBatch], *inv_I[kRotateBatch];
+    Vec3* omega[kRotateBatch];
+    for (int l = 0; l < count; ++l) {
+      const int i = idx[b + l];
+      q[l] = &p.q[i], L[l] = &p.angmom[i], inv_I[l] = &p.inv_inertia_body[i];
+      omega[l] = &p.omega[i];
+    }
+    fn(q, L, inv_I, omega, count);
+  }
+}
+}  // namespace
+
+namespace {
 constexpr std::int64_t wall_key(int wall, int facet) {
   return (static_cast<std::int64_t>(wall) << 32) | static_cast<std::uint32_t>(facet);
 }
@@ -438,18 +458,10 @@ void Simulation::step() {
     }
     // The free rotations, kRotateBatch bodies at a time (vectorised across
     // bodies), with omega at the new orientation.
-    for (std::size_t b = 0; b < rot_idx_.size(); b += kRotateBatch) {
-      const int count = static_cast<int>(std::min<std::size_t>(kRotateBatch, rot_idx_.size() - b));
-      Quat* q[kRotateBatch];
-      const Vec3 *L[kRotateBatch], *inv_I[kRotateBatch];
-      Vec3* omega[kRotateBatch];
-      for (int l = 0; l < count; ++l) {
-        const int i = rot_idx_[b + l];
-        q[l] = &p.q[i], L[l] = &p.angmom[i], inv_I[l] = &p.inv_inertia_body[i];
-        omega[l] = &p.omega[i];
-      }
-      free_rotate_batch(q, L, inv_I, omega, count, dt);
-    }
+    rotation_batches(
+        p, rot_idx_,
+        [dt](Quat* const* q, const Vec3* const* L, const Vec3* const* inv_I, Vec3* const* omega,
+             int count) { free_rotate_batch(q, L, inv_I, omega, count, dt); });
     if (multisphere_) {
       // The lists are on sub-spheres: watch their displacement (rotation
       // moves them too).
@@ -492,18 +504,10 @@ void Simulation::step() {
         rot_idx_.push_back(static_cast<int>(i));
       }
     }
-    for (std::size_t b = 0; b < rot_idx_.size(); b += kRotateBatch) {
-      const int count = static_cast<int>(std::min<std::size_t>(kRotateBatch, rot_idx_.size() - b));
-      const Quat* q[kRotateBatch];
-      const Vec3 *L[kRotateBatch], *inv_I[kRotateBatch];
-      Vec3* omega[kRotateBatch];
-      for (int l = 0; l < count; ++l) {
-        const int i = rot_idx_[b + l];
-        q[l] = &p.q[i], L[l] = &p.angmom[i], inv_I[l] = &p.inv_inertia_body[i];
-        omega[l] = &p.omega[i];
-      }
-      angular_velocity_batch(q, L, inv_I, omega, count);
-    }
+    rotation_batches(
+        p, rot_idx_,
+        [](Quat* const* q, const Vec3* const* L, const Vec3* const* inv_I, Vec3* const* omega,
+           int count) { angular_velocity_batch(q, L, inv_I, omega, count); });
   } else {
     Vec3 *v = p.v.data(), *omega = p.omega.data();
     const Vec3 *f = p.f.data(), *torque = p.torque.data();

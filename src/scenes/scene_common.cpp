@@ -52,18 +52,22 @@ Material parse_material(const InputNode& n) {
   return m;
 }
 
+// A file named in the scene: relative paths are relative to the scene
+// file's folder.
+std::string beside_scene(const InputNode& n, const std::string& file) {
+  if (file.empty() || file[0] == '/') return file;
+  const std::string& sf = n.file();
+  const auto slash = sf.rfind('/');
+  return slash == std::string::npos ? file : sf.substr(0, slash + 1) + file;
+}
+
 // A tabulated translation from a CSV file (relative paths: relative to the
 // scene file): rows "t, dx, dy, dz" (s, m), times strictly increasing, at
 // least 2 rows; a first line that is not numbers is a header, '#' starts a
 // comment. Every problem names the CSV's line and the key (exit 2).
 void read_motion_table(const InputNode& n, MotionLaw& m) {
   const std::string file = n.string("file");
-  std::string path = file;
-  if (!file.empty() && file[0] != '/') {
-    const std::string& sf = n.file();
-    const auto slash = sf.rfind('/');
-    if (slash != std::string::npos) path = sf.substr(0, slash + 1) + file;
-  }
+  const std::string path = beside_scene(n, file);
   std::ifstream in(path);
   if (!in) n.fail("file", "cannot open '" + path + "'");
   std::string line;
@@ -190,13 +194,7 @@ Wall parse_wall(const InputNode& n, const MaterialTable& mats, std::string* stl_
     w.facets = make_box_facets(lo, hi, faces);
   } else {
     const std::string file = n.string("file");
-    // Relative paths are relative to the scene file.
-    std::string path = file;
-    if (!file.empty() && file[0] != '/') {
-      const std::string& sf = n.file();
-      const auto slash = sf.rfind('/');
-      if (slash != std::string::npos) path = sf.substr(0, slash + 1) + file;
-    }
+    const std::string path = beside_scene(n, file);
     const double scale = n.positive("scale", 1.0);
     TriangleSoup soup;
     try {
