@@ -57,7 +57,10 @@ else e2e_fail "full disk: restart from $last" "$(tail -5 "$WORK/roomy.out")"; fi
 # --- the output file system turns read-only mid-run -------------------------------
 SCENE=$WORK/ro.yaml
 write_tiny_scene "$SCENE"
-sed -i -e 's/duration: 0.01/duration: 1.2/' "$SCENE"
+# Long enough that no machine finishes it before the remount below (a
+# 1.2 s run ended first on a fast CI machine); the run stops itself with
+# exit 3 at its first write after the remount.
+sed -i -e 's/duration: 0.01/duration: 60/' "$SCENE"
 cat >>"$SCENE" <<'EOF2'
 output:
   snapshot_interval: 0.01
@@ -72,7 +75,15 @@ wait_for_checkpoints "$WORK/ro/out" 1
 sleep 0.3
 # A remount to read-only fails (EBUSY) while a file is open for writing:
 # retry until it hits a moment between two writes.
-for _ in $(seq 1 200); do mount -o remount,ro "$WORK/ro" 2>/dev/null && break; sleep 0.02; done
+remounted=no
+for _ in $(seq 1 1000); do
+  mount -o remount,ro "$WORK/ro" 2>/dev/null && { remounted=yes; break; }
+  sleep 0.01
+done
+if [ "$remounted" = no ]; then
+  kill "$MPID" 2>/dev/null
+  e2e_fail "read-only output mid-run: the tmpfs never remounted read-only (busy for 1000 tries)"
+fi
 timeout 120 tail --pid="$MPID" -f /dev/null
 wait "$MPID"
 code=$?
