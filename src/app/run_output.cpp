@@ -75,6 +75,10 @@ RunInfo make_run_info(Scene& scene, const std::string& input_file,
     MPI_Allreduce(&local, &info.gid_limit, 1, MPI_LONG_LONG, MPI_MAX,
                   scene.sim->decomposition().comm());
     info.gid_limit += 1;
+    // Factories hand out ids from their base on (every id below the limit).
+    if (scene.factories)
+      info.gid_limit = std::max<long long>(info.gid_limit, scene.factories->gid_base() +
+                                                               scene.factories->capacity());
   }
   info.dt = scene.plan.dt;
   info.shapes = scene.sim->shapes;

@@ -13,6 +13,13 @@ class Fix {
   virtual ~Fix() = default;
   virtual void post_force(Simulation&) {}
   virtual void end_of_step(Simulation&) {}
+  // Insertion (LAMMPS's pre_exchange, e.g. a factory): when insertion_due()
+  // is true on a step (on every rank alike), the engine rebuilds its lists
+  // that step and calls insert() inside the rebuild, when every rank holds
+  // only its owned particles (no ghosts) and before the migration, which
+  // sends what was appended to its owners. Also called at setup().
+  virtual bool insertion_due(const Simulation&) const { return false; }
+  virtual void insert(Simulation&) {}
 };
 
 }  // namespace seeddem

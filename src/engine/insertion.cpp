@@ -17,6 +17,8 @@ double sphere_mass(double r, double rho) { return rho * 4.0 / 3.0 * std::numbers
 // acceptance >= kMinAcceptance, so 10^7 rejections in a row (p < 1e-400)
 // mean a bug, not bad luck.
 constexpr double kMinAcceptance = 1e-3;
+}  // namespace
+
 double draw_radius(const InsertionSpec& s, std::mt19937_64& rng) {
   if (!s.table_radius.empty()) {
     // Number probabilities of the table: w_i / r_i^3, normalised.
@@ -39,6 +41,8 @@ double draw_radius(const InsertionSpec& s, std::mt19937_64& rng) {
   }
   throw std::runtime_error("no radius drawn inside [min, max] in 10^7 tries");
 }
+
+namespace {
 
 // Random sequential addition of equal spheres jams at a volume fraction of
 // about 0.384 (Feder 1980; Torquato et al. 2006); near it the attempts grow

@@ -5,6 +5,7 @@
 // table of sizes and mass fractions. Fully
 // reproducible from `seed`.
 #include <cstdint>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,10 @@ struct InsertionResult {
 // Appends particles with gids from `first_gid` on. Throws std::runtime_error
 // if the region cannot hold what is asked.
 InsertionResult insert_particles(Particles& p, const InsertionSpec& spec, std::int64_t first_gid);
+
+// One radius of `spec`'s size distribution (fixed, truncated normal or
+// table), drawn from rng (the factories draw theirs with it too).
+double draw_radius(const InsertionSpec& spec, std::mt19937_64& rng);
 
 // Expected particle count for a mass target (for `seeddem check`).
 long long estimate_count(const InsertionSpec& spec);

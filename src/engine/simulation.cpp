@@ -76,6 +76,8 @@ void Simulation::setup() {
   }
   for (const Shape& sh : shapes.shapes)
     for (const SubSphere& ss : sh.spheres) rcontact = std::max(rcontact, ss.radius);
+  rmax = std::max(rmax, insert_bounding_radius_);
+  rcontact = std::max(rcontact, insert_contact_radius_);
   MPI_Comm comm = decomp_->comm();
   double grmax = rmax, grc = rcontact;
   MPI_Allreduce(&rmax, &grmax, 1, MPI_DOUBLE, MPI_MAX, comm);
@@ -105,6 +107,8 @@ void Simulation::setup() {
   rebuild();
   auto start_ledger = [&] {
     dissipated_ = wall_work_ = fix_work_ = spring_work_ = removed_energy_ = wrap_energy_ = 0.0;
+    // Particles inserted at setup are part of the initial state.
+    inserted_energy_ = 0.0;
     ledger_ke0_ = kinetic_energy();
     ledger_pe0_ = potential_energy();
     ledger_initial_ = ledger_ke0_ + ledger_pe0_ + elastic_energy();
@@ -152,11 +156,13 @@ std::vector<double> Simulation::ledger_state() const {
           decomp_->sum(wrap_energy_),
           ledger_initial_,
           ledger_ke0_,
-          ledger_pe0_};
+          ledger_pe0_,
+          decomp_->sum(inserted_energy_)};
 }
 
 void Simulation::continue_ledger(const std::vector<double>& s) {
-  if (s.size() != 9) return;  // another layout: the ledger starts afresh
+  // 9: written before the factories (no inserted energy).
+  if (s.size() != 9 && s.size() != 10) return;  // another layout: the ledger starts afresh
   // The running integrals are summed over ranks when read: rank 0 carries
   // the totals so far.
   const bool root = decomp_->rank() == 0;
@@ -169,6 +175,7 @@ void Simulation::continue_ledger(const std::vector<double>& s) {
   ledger_initial_ = s[6];
   ledger_ke0_ = s[7];
   ledger_pe0_ = s[8];
+  inserted_energy_ = root && s.size() > 9 ? s[9] : 0.0;
   ledger_continued_ = true;
 }
 
@@ -202,6 +209,16 @@ void Simulation::set_materials(MaterialTable materials) {
 void Simulation::set_wall_pose(int wall, const Pose& pose) {
   walls[wall].driven = true;
   walls[wall].pose = pose;
+}
+
+void Simulation::reserve_insertion_radius(double bounding, double contact) {
+  insert_bounding_radius_ = std::max(insert_bounding_radius_, bounding);
+  insert_contact_radius_ = std::max(insert_contact_radius_, contact);
+}
+
+void Simulation::note_inserted(long long count, double energy) {
+  inserted_count_ += count;
+  inserted_energy_ += energy;
 }
 
 void Simulation::update_walls() {
@@ -289,6 +306,10 @@ void Simulation::rebuild() {
   // done: kept apart so the ledger's potential stays continuous.
   wrap_energy_ -= cfg_.gravity.dot(decomp_->wrap(particles));
   remove_lost_particles();
+  // Insertion (factories): only owned particles exist now, and the
+  // migration below sends the new ones to their owners.
+  for (Fix* fix : fixes)
+    if (fix->insertion_due(*this)) fix->insert(*this);
 #ifndef NDEBUG
   // Debug builds check at every rebuild that migration neither loses nor
   // duplicates a particle.
@@ -479,7 +500,9 @@ void Simulation::step() {
   time_ += dt;
   ell_cache_valid_ = false;  // the bodies have moved
   update_walls();
-  if (needs_rebuild(dp2)) {
+  bool insert = false;
+  for (const Fix* fix : fixes) insert = insert || fix->insertion_due(*this);
+  if (needs_rebuild(dp2) || insert) {
     rebuild();
   } else if (overlap_halo_) {
     decomp_->forward_begin(p);  // ended in pair_forces(), after the owned pairs
@@ -1014,13 +1037,14 @@ EnergyBalance Simulation::energy_balance() const {
   b.fix_work = decomp_->sum(fix_work_);
   b.spring_work = decomp_->sum(spring_work_);
   b.removed = decomp_->sum(removed_energy_);
+  b.inserted = decomp_->sum(inserted_energy_);
   b.initial = ledger_initial_;
   b.potential_change = b.potential - ledger_pe0_;
   b.error = b.kinetic + b.potential + b.elastic + b.dissipated + b.removed - b.initial -
-            b.wall_work - b.fix_work - b.spring_work;
+            b.wall_work - b.fix_work - b.spring_work - b.inserted;
   const double turnover = ledger_ke0_ + std::abs(b.potential - ledger_pe0_) + b.dissipated +
                           std::abs(b.wall_work) + std::abs(b.fix_work) + std::abs(b.spring_work) +
-                          b.kinetic + b.removed;
+                          b.kinetic + b.removed + std::abs(b.inserted);
   b.relative_error = turnover > 0 ? std::abs(b.error) / turnover : 0.0;
   return b;
 }

@@ -65,6 +65,7 @@ struct WallCandidate {
 struct EnergyBalance {
   double kinetic = 0, potential = 0, elastic = 0, dissipated = 0, wall_work = 0, fix_work = 0,
          spring_work = 0, removed = 0, initial = 0, error = 0, relative_error = 0;
+  double inserted = 0;          // kinetic + potential energy the factories brought in
   double potential_change = 0;  // potential - its value at setup
   double wrapped = 0;           // potential jumps of periodic wraps, taken out of `potential`
 };
@@ -183,6 +184,17 @@ class Simulation {
   // The machine (rank 0) may drive a wall's pose directly each step.
   void set_wall_pose(int wall, const Pose& pose);
 
+  // Particles a fix will insert during the run (factories): the largest
+  // bounding radius and the largest radius the contacts see, so that setup()
+  // sizes the ghost layer and the cells for them too.
+  void reserve_insertion_radius(double bounding, double contact);
+  // Called by an inserting fix (Fix::insert) on every rank: `count`
+  // particles inserted in all (the same on every rank), `energy` their
+  // kinetic + potential energy on this rank (the ledger sums over ranks).
+  void note_inserted(long long count, double energy);
+  long long inserted_during_run() const { return inserted_count_; }
+  void set_inserted_during_run(long long n) { inserted_count_ = n; }
+
  private:
   SimulationConfig cfg_;
   MaterialTable materials_;
@@ -197,6 +209,9 @@ class Simulation {
   ContactPower contact_power_;
   double wall_power_ = 0, fix_power_ = 0;
   double ledger_initial_ = 0, ledger_ke0_ = 0, ledger_pe0_ = 0;
+  double inserted_energy_ = 0;      // kinetic + potential of inserted particles (this rank)
+  long long inserted_count_ = 0;    // inserted by fixes since the start (global)
+  double insert_bounding_radius_ = 0, insert_contact_radius_ = 0;
   bool ledger_continued_ = false;  // continue_ledger() was called: setup() keeps it
   std::vector<Vec3> f_before_fix_;
   void integrate_ledger(double weight);

@@ -362,6 +362,12 @@ void Validator::root(hid_t f) {
                                          " particles, more than the run inserted "
                                          "(inserted_particles " +
                                          std::to_string(*inserted) + ")");
+  if (H5Aexists(f, "factory_particles") > 0)  // written since the factories (issue 25)
+    if (const auto fac = int_attr(f, at, "factory_particles");
+        fac && inserted && (*fac < 0 || *fac > *inserted))
+      problem("/ attribute factory_particles",
+              std::to_string(*fac) + " (must be in [0, inserted_particles " +
+                  std::to_string(*inserted) + "])");
   if (!particles || !inserted || *particles < 0 || *inserted < *particles) throw Stop{};
   particles_ = *particles;
   inserted_ = *inserted;
@@ -693,8 +699,10 @@ void Validator::state(hid_t f) {
   Id g = group(f, "/", "state");
   if (!g.ok()) return;
   // Values the restart turns into counts or indices (must be finite) and
-  // fixed sizes (-1: any, -2: even).
-  const std::map<std::string, long long> known = {{"ledger", 9},
+  // fixed sizes (-1: any, -2: even, -3: 9 or 10, the ledger before and
+  // since the factories' inserted energy).
+  const std::map<std::string, long long> known = {{"ledger", -3},
+                                                  {"factory.next_gid", 1},
                                                   {"run.totals", 5},
                                                   {"vtk.entries", -2},
                                                   {"tray.counters", 2},
@@ -711,13 +719,18 @@ void Validator::state(hid_t f) {
       if (!read(t, at + "/", c, -1, 0, v, true, &r)) continue;
       Id d{H5Dopen2(t, c.c_str(), H5P_DEFAULT), H5Dclose};
       string_attr(d, at + "/" + c, "unit");
-      const auto it = known.find(c);
-      if (it == known.end()) continue;
-      if ((it->second >= 0 && static_cast<long long>(r) != it->second) ||
-          (it->second == -2 && r % 2 != 0))
-        problem(at + "/" + c,
-                "has " + std::to_string(r) + " values, expected " +
-                    (it->second == -2 ? std::string("an even count") : std::to_string(it->second)));
+      auto it = known.find(c);
+      // factory.N: batches, inserted, mass, missed (engine/particle_factory.hpp)
+      const long long want = it != known.end()         ? it->second
+                             : c.rfind("factory.", 0) == 0 ? 4
+                                                           : 0;
+      if (it == known.end() && want == 0) continue;
+      if ((want >= 0 && static_cast<long long>(r) != want) || (want == -2 && r % 2 != 0) ||
+          (want == -3 && r != 9 && r != 10))
+        problem(at + "/" + c, "has " + std::to_string(r) + " values, expected " +
+                                  (want == -2   ? std::string("an even count")
+                                   : want == -3 ? std::string("9 or 10")
+                                                : std::to_string(want)));
       finite(at + "/" + c, v, 1);
     }
   }

@@ -992,7 +992,10 @@ void write_checkpoint(MPI_Comm comm, const std::string& path, const Simulation& 
     write_attr(file, "step", sim.step_count());
     write_attr(file, "time", sim.time());
     write_attr(file, "particles", total);
-    write_attr(file, "inserted_particles", info.particles);
+    // Factories add particles as the run goes: inserted_particles counts
+    // them too (particles <= inserted_particles; the difference was lost).
+    write_attr(file, "inserted_particles", info.particles + sim.inserted_during_run());
+    write_attr(file, "factory_particles", sim.inserted_during_run());
     write_attr(file, "gid_limit", gid_limit);  // every global id is below it
     {  // the built scene's gravity and domain (issue 23: compared on restart)
       const SimulationConfig& cfg = sim.config();
@@ -1188,6 +1191,7 @@ CheckpointHeader read_checkpoint_header(MPI_Comm comm, const std::string& path) 
   h.dt = read_attr_double(file, "dt");
   h.particles = read_attr_ll(file, "particles");
   h.inserted = read_attr_ll(file, "inserted_particles");
+  if (H5Aexists(file, "factory_particles") > 0) h.factory = read_attr_ll(file, "factory_particles");
   if (H5Aexists(file, "gid_limit") > 0) h.gid_limit = read_attr_ll(file, "gid_limit");
   h.ranks = static_cast<int>(read_attr_ll(file, "ranks"));
   h.input_scene = read_attr_string(file, "input_scene");
@@ -1237,8 +1241,9 @@ std::vector<std::string> checkpoint_incompatibilities(const CheckpointHeader& h,
   if (h.scene_type != info.scene_type)
     diff("scene type '" + h.scene_type + "' in the checkpoint, '" + info.scene_type +
          "' in the input");
-  if (h.inserted != info.particles)
-    diff(std::to_string(h.inserted) + " particles inserted in the checkpoint's run, " +
+  if (h.inserted - h.factory != info.particles)
+    diff(std::to_string(h.inserted - h.factory) +
+         " particles inserted before the checkpoint's run started, " +
          std::to_string(info.particles) + " by the input");
   if (h.materials.size() != info.materials.size()) {
     diff(std::to_string(h.materials.size()) + " materials in the checkpoint, " +
@@ -1390,6 +1395,9 @@ RunState read_checkpoint(MPI_Comm comm, const std::string& path, Simulation& sim
   const long long lost_before =
       rank == 0 ? read_attr_ll(file, "inserted_particles") - read_attr_ll(file, "particles") : 0;
   sim.restore_state(time, step, std::move(stores[0]), std::move(stores[1]), lost_before);
+  sim.set_inserted_during_run(H5Aexists(file, "factory_particles") > 0
+                                  ? read_attr_ll(file, "factory_particles")
+                                  : 0);
 
   RunState state;
   {

@@ -133,7 +133,8 @@ struct CheckpointHeader {
   long long step = 0;
   double time = 0, dt = 0;
   long long particles = 0;  // in the checkpoint (after any losses)
-  long long inserted = 0;   // inserted by the scene that wrote it
+  long long inserted = 0;   // inserted by the scene that wrote it (factories included)
+  long long factory = 0;    // of them, by factories during the run (0: none, or older)
   long long gid_limit = 0;  // RunInfo::gid_limit of its run (0: not recorded)
   int ranks = 0;
   std::vector<Material> materials;

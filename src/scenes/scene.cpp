@@ -125,11 +125,15 @@ SeriesTable Scene::signal_table() const {
   return sig;
 }
 
-void Scene::save_state(State& state) const { state["scene.settled_height"] = {settled_height_}; }
+void Scene::save_state(State& state) const {
+  state["scene.settled_height"] = {settled_height_};
+  if (factories) factories->save_state(state);
+}
 
 void Scene::load_state(const State& state) {
   const auto it = state.find("scene.settled_height");
   if (it != state.end() && !it->second.empty()) settled_height_ = it->second.front();
+  if (factories) factories->load_state(state);
 }
 
 std::map<std::string, double> Scene::metrics() const {
@@ -138,6 +142,7 @@ std::map<std::string, double> Scene::metrics() const {
   const ThermoSample& last = series.back();
   m["final_kinetic_energy_J"] = last.kinetic_energy;
   m["final_contacts"] = static_cast<double>(last.contacts);
+  if (factories) factories->add_metrics(m);
   m["final_mean_height_m"] = last.mean_height;
   double max_ov = 0;
   for (const auto& t : series) max_ov = std::max(max_ov, t.max_overlap_ratio);

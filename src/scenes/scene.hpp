@@ -13,6 +13,7 @@
 
 #include "core/clump_fill.hpp"
 #include "core/cost_estimate.hpp"
+#include "engine/particle_factory.hpp"
 #include "engine/simulation.hpp"
 #include "engine/soft_start.hpp"
 #include "engine/stability_monitor.hpp"
@@ -59,6 +60,9 @@ class Scene {
  public:
   virtual ~Scene() = default;
   std::unique_ptr<Simulation> sim;
+  // The input's factories (insertion.N.rate), registered as a fix of sim;
+  // null when the scene has none. Their state is in save_state().
+  std::unique_ptr<ParticleFactories> factories;
   RunPlan plan;
   std::vector<std::pair<std::string, std::string>> derived;  // for `seeddem check`
   std::vector<ThermoSample> series;

@@ -13,6 +13,7 @@
 #include "core/rigid_body.hpp"
 #include "core/step_count.hpp"
 #include "engine/insertion.hpp"
+#include "engine/particle_factory.hpp"
 #include "io/stl_reader.hpp"
 #include "scenes/scene.hpp"
 #include "scenes/scene_util.hpp"
@@ -248,6 +249,127 @@ int fewest_fitting_spheres(const Vec3& axes, ClumpMethod method) {
   return 0;
 }
 
+// Random sequential addition packs at most about 38 % (insertion.cpp); a
+// factory's batch must fit well below it, or most of it is carried over.
+constexpr double kFactoryBatchFill = 0.3;
+
+// An insertion with `rate` (a factory, engine/particle_factory.hpp): the
+// particle kind `kind` is parsed already; this reads the rate, the source
+// (region or face) and the keys a factory refuses.
+FactorySpec parse_factory(const InputNode& in, const InsertionSpec& kind, int shape_index,
+                          bool random_orientation, const Shape* shape,
+                          const SimulationConfig& cfg, double duration) {
+  FactorySpec f;
+  f.kind = kind;
+  f.shape = shape_index;
+  f.random_orientation = random_orientation;
+  if (shape) {
+    f.body_mass = kind.density * shape->volume;
+    f.body_inertia = ellipsoid_principal_inertia(f.body_mass, shape->axes);
+    f.bounding_radius = shape->bounding_radius;
+  }
+  for (const char* k : {"method", "spacing", "jitter", "max_overlap", "angular_velocity"})
+    if (in.has(k))
+      in.fail(k, "applies to a one-off insertion only (a factory, with 'rate', places its "
+                 "particles at random, at rest or at 'velocity')");
+  f.kind.velocity = in.vec3("velocity", Vec3::Zero());
+  if (!f.kind.velocity.allFinite() || f.kind.velocity.norm() > 1e3)
+    in.fail("velocity", "each component must be finite, |v| <= 1000 m/s");
+  const double r = f.max_radius();
+  const InputNode rate = in.child("rate");
+  if (rate.has("count_per_s") == rate.has("mass_per_s"))
+    rate.fail("count_per_s", "give exactly one of 'count_per_s' and 'mass_per_s'");
+  f.count_rate = rate.positive("count_per_s", 0.0);
+  f.mass_rate = rate.positive("mass_per_s", 0.0);
+  f.start = rate.in_range("start", 0.0, 0.0, 1e12, false, true);
+  f.end = rate.positive("end", duration);
+  if (!(f.end > f.start)) rate.fail("end", "must be later than start (" + fmt(f.start, " s") + ")");
+  // Interval: by default the time a particle needs to clear one diameter
+  // (at its velocity, or falling from rest), so a batch does not land on
+  // the last one.
+  double clear = std::numeric_limits<double>::infinity();
+  const Vec3 v = f.kind.velocity;
+  const Vec3 n_face = [&] {
+    if (!in.has("face")) return Vec3(Vec3::Zero());
+    const InputNode fc = in.child("face");
+    const Vec3 a = fc.vec3("edge_a"), b = fc.vec3("edge_b");
+    return a.cross(b).norm() > 0 ? Vec3(a.cross(b).normalized()) : Vec3(Vec3::Zero());
+  }();
+  const double v_out = in.has("face") ? std::abs(v.dot(n_face)) : v.norm();
+  if (v_out > 0) clear = 2.0 * r / v_out;
+  if (!in.has("face") && cfg.gravity.norm() > 0)
+    clear = std::min(clear, std::sqrt(4.0 * r / cfg.gravity.norm()));
+  if (rate.has("interval")) {
+    f.interval = rate.positive("interval");
+  } else if (std::isfinite(clear)) {
+    f.interval = clear;
+  } else {
+    rate.fail("interval", "no default without gravity or velocity: give the time between batches");
+  }
+  rate.finish();
+  if (in.has("region") == in.has("face"))
+    in.fail("region", "give a factory either 'region' (a box) or 'face' (a parallelogram)");
+  double volume = 0;
+  std::vector<Vec3> corners;
+  if (in.has("region")) {
+    const InputNode reg = in.child("region");
+    f.source = FactorySpec::Source::box;
+    f.lo = reg.vec3("min");
+    f.hi = reg.vec3("max");
+    reg.finish();
+    if (((f.hi - f.lo).array() < 2.0 * r).any())
+      in.fail("region", "smaller than one particle (largest radius " + fmt(r, " m") + ")");
+    volume = (f.hi - f.lo).prod();
+    corners = {f.lo + Vec3::Constant(r), f.hi - Vec3::Constant(r)};
+  } else {
+    const InputNode fc = in.child("face");
+    f.source = FactorySpec::Source::face;
+    f.origin = fc.vec3("origin");
+    f.edge_a = fc.vec3("edge_a");
+    f.edge_b = fc.vec3("edge_b");
+    fc.finish();
+    const double area = f.edge_a.cross(f.edge_b).norm();
+    if (!(area > 0)) in.fail("face", "edge_a and edge_b must not be parallel");
+    if (!(std::abs(v.dot(n_face)) > 1e-6 * v.norm()) || v.norm() == 0)
+      in.fail("velocity",
+              "a face factory needs a velocity through its face (the side the particles go to)");
+    if (f.edge_a.norm() < 2.0 * r || f.edge_b.norm() < 2.0 * r)
+      in.fail("face", "an edge is shorter than one particle (largest diameter " + fmt(2 * r, " m") +
+                          ")");
+    volume = area * f.face_depth();
+    const Vec3 n = f.face_normal();
+    for (double sa : {0.0, 1.0})
+      for (double sb : {0.0, 1.0})
+        for (double d : {r, r + f.face_depth()})
+          corners.push_back(f.origin + sa * f.edge_a + sb * f.edge_b + d * n);
+  }
+  for (const Vec3& c : corners)
+    if (((c.array()) < cfg.domain.lo.array()).any() || ((c.array()) > cfg.domain.hi.array()).any())
+      in.fail(in.has("region") ? "region" : "face",
+              "particle centres would lie outside simulation.domain");
+  // One batch must fit its source.
+  const double v_mean = shape ? shape->volume
+                              : 4.0 / 3.0 * M_PI * kind.radius_mean * kind.radius_mean *
+                                    kind.radius_mean;
+  const double batch = f.count_rate > 0 ? f.count_rate * f.interval
+                                        : f.mass_rate * f.interval / (kind.density * v_mean);
+  const double per_batch_volume = batch * (shape ? 4.0 / 3.0 * M_PI * r * r * r : v_mean);
+  if (per_batch_volume > kFactoryBatchFill * volume) {
+    std::ostringstream o;
+    o.precision(3);
+    o << "a batch of " << batch << " particles every " << f.interval << " s would fill "
+      << 100.0 * per_batch_volume / volume << " % of the " << (in.has("region") ? "region" : "face's layer")
+      << " (random placement packs at most about " << 100 * kFactoryBatchFill
+      << " %): lower the rate, shorten rate.interval or enlarge the source";
+    rate.fail(f.count_rate > 0 ? "count_per_s" : "mass_per_s", o.str());
+  }
+  if (!(f.capacity() < 1e9))
+    rate.fail(f.count_rate > 0 ? "count_per_s" : "mass_per_s",
+              "the factory would insert " + fmt(double(f.capacity())) +
+                  " particles, more than 10^9: lower the rate or shorten its time");
+  return f;
+}
+
 }  // namespace
 
 void check_ellipsoid_axes(const InputNode& n, const Vec3& axes) {
@@ -392,13 +514,18 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
   std::vector<InsertionSpec> specs;
   ShapeTable shapes;
   std::vector<int> spec_shape;  // per insertion: shape index or -1
+  std::vector<FactorySpec> factory_specs;  // insertions with a rate
+  std::vector<std::string> factory_inputs;  // their input paths (insertion.N)
   for (const InputNode& in : root.list("insertion")) {
     InsertionSpec s;
     const std::string mat = in.string("material");
     s.material = mats.index_of(mat);
     if (s.material < 0) in.fail("material", "unknown material '" + mat + "'");
     s.density = mats.material(s.material).density;
-    if (in.has("count") == in.has("mass"))
+    // A factory (rate) may give a total, or run until its end time.
+    const bool factory = in.has("rate");
+    if (in.has("count") && in.has("mass")) in.fail("count", "give either 'count' or 'mass', not both");
+    if (!factory && !in.has("count") && !in.has("mass"))
       in.fail("count", "give exactly one of 'count' and 'mass'");
     s.count = in.integer("count", 0);
     if (in.has("count") && s.count <= 0) in.fail("count", "must be > 0");
@@ -493,6 +620,24 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
     } else {
       s.radius_mean = in.positive("radius");
       s.radius_min = s.radius_max = s.radius_mean;
+    }
+    if (factory) {
+      s.seed = seed + 7919ULL * static_cast<std::uint64_t>(k++);
+      FactorySpec f = parse_factory(in, s, shape_index, random_orientation,
+                                    shape_index >= 0 ? &shapes.shapes[shape_index] : nullptr, cfg,
+                                    plan.duration);
+      plan.max_insertion_speed = std::max(plan.max_insertion_speed, s.velocity.norm());
+      rmin = std::min(rmin, s.radius_std > 0 || !s.table_radius.empty() ? s.radius_min
+                                                                         : s.radius_mean);
+      rmax = std::max(rmax, f.max_radius());
+      group.bodies = f.capacity();
+      plan.body_groups.push_back(group);
+      spec_shape.push_back(shape_index);
+      specs.push_back(s);
+      factory_inputs.push_back(in.path());
+      factory_specs.push_back(std::move(f));
+      in.finish();
+      continue;
     }
     const InputNode reg = in.child("region");
     s.lo = reg.vec3("min");
@@ -633,7 +778,8 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
       in.fail("region", e.what());
     }
   }
-  if (count == 0) root.fail("insertion", "the scene inserts zero particles");
+  if (count == 0 && factory_specs.empty())
+    root.fail("insertion", "the scene inserts zero particles");
   // Every material pair that can meet must have an interaction.
   for (const InsertionSpec& s : specs) {
     for (const InsertionSpec& t : specs)
@@ -719,8 +865,34 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
   scene.sim->particles = std::move(particles);
   scene.sim->walls = std::move(walls);
   scene.sim->shapes = shapes;
+  long long factory_capacity = 0;
+  std::vector<std::pair<std::string, std::string>> factory_notes;
+  if (!factory_specs.empty()) {
+    double bounding = 0, contact = 0;
+    for (const FactorySpec& f : factory_specs) {
+      bounding = std::max(bounding, f.max_radius());
+      contact = std::max(contact, f.max_radius());
+      if (f.shape >= 0)
+        for (const SubSphere& ss : shapes.shapes[f.shape].spheres)
+          contact = std::max(contact, ss.radius);
+    }
+    for (std::size_t i = 0; i < factory_specs.size(); ++i) {
+      const FactorySpec& f = factory_specs[i];
+      factory_capacity += f.capacity();
+      std::ostringstream o;
+      o << (f.count_rate > 0 ? fmt(f.count_rate, " particles/s") : fmt(f.mass_rate, " kg/s"))
+        << " from " << fmt(f.start, " s") << " to " << fmt(f.last_time(), " s") << ", a batch every "
+        << fmt(f.interval, " s") << " into "
+        << (f.source == FactorySpec::Source::box ? "its region" : "the layer behind its face")
+        << ", at most " << f.capacity() << " particles";
+      factory_notes.emplace_back("factory " + factory_inputs[i], o.str());
+    }
+    scene.factories = std::make_unique<ParticleFactories>(std::move(factory_specs), next_gid);
+    scene.sim->fixes.push_back(scene.factories.get());
+    scene.sim->reserve_insertion_radius(bounding, contact);
+  }
 
-  plan.estimated_memory = count * kBytesPerParticle;
+  plan.estimated_memory = (count + factory_capacity) * kBytesPerParticle;
   scene.derived = {
       {"particles", std::to_string(count)},
       {"total mass", fmt(mass, " kg")},
@@ -733,6 +905,7 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
       {"estimated memory", fmt(plan.estimated_memory / 1048576.0, " MiB") + " total"},
   };
   scene.plan.estimated_memory /= nranks;
+  for (auto& note : factory_notes) scene.derived.push_back(std::move(note));
   for (auto& note : stl_notes) scene.derived.push_back(std::move(note));
 }
 
