@@ -296,6 +296,9 @@ int run_command(const RunOptions& opt) {
       return 2;
     }
   }
+  // output.contacts: the pair forces of the snapshot steps are kept (the
+  // step-0 snapshot of a new run: setup's forces).
+  sim.set_record_contacts(scene->plan.output.contacts && checkpoint.empty());
   try {
     sim.setup();
   } catch (const std::invalid_argument& e) {
@@ -439,6 +442,9 @@ int run_command(const RunOptions& opt) {
   for (long long s = first_step; s <= plan.steps; ++s) {
     if (fault_step >= 0 && s == fault_step)
       throw std::runtime_error("injected fault (SEEDDEM_FAULT) at step " + std::to_string(s));
+    if (plan.output.contacts)  // the steps RunOutput will write a snapshot of
+      sim.set_record_contacts(s == plan.steps || (plan.output.snapshot_every > 0 &&
+                                                   s % plan.output.snapshot_every == 0));
     try {
       sim.step();
     } catch (const NonFiniteState& e) {

@@ -182,6 +182,7 @@ RunOutput::RunOutput(MPI_Comm comm, std::string out_dir, Scene& scene, RunInfo i
   results_path_ = (fs::path(out_dir_) / "results.h5").string();
   results_ =
       std::make_unique<ResultsFile>(comm_, results_path_, info_, plan_.compression, resume_step);
+  results_->set_contacts(plan_.contacts);
   if (plan_.vtk) {
     vtk_ = std::make_unique<VtkSeries>(comm_, out_dir_, plan_.vtk_fields, sim.config().domain);
     if (resume) {

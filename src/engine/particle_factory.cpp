@@ -16,11 +16,10 @@ namespace seeddem {
 
 namespace {
 double sphere_mass(double r, double rho) { return rho * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
-// A batch draws this many candidate sites per particle it wants (plus a
-// few): a region about a third full still places its batch.
-constexpr long long kPoolPerParticle = 8;
-constexpr long long kPoolMin = 32;
-constexpr long long kPoolMax = 1LL << 22;
+// Sites tried per particle of a batch (a source a tenth full places its
+// batch; scene_common.cpp refuses batches of more than a fifth).
+constexpr long long kAttempts = 32;
+constexpr long long kPoolMax = 1LL << 22;  // candidates per batch
 // Time slack of the due test: a batch time is met by the step that reaches it.
 constexpr double kTimeSlack = 1e-9;
 }  // namespace
@@ -55,7 +54,7 @@ long long FactorySpec::capacity() const {
   } else {
     // Every particle at least the smallest one's mass; one more per batch
     // (a batch stops at the first particle that reaches its mass).
-    const double r0 = shape >= 0 ? 0
+    const double r0 = shape >= 0                                          ? 0
                       : kind.radius_std > 0 || !kind.table_radius.empty() ? kind.radius_min
                                                                           : kind.radius_mean;
     const double m0 = shape >= 0 ? body_mass : sphere_mass(r0, kind.density);
@@ -112,46 +111,55 @@ void ParticleFactories::insert_batch(Simulation& sim, std::size_t k) {
   const double m_body = s.body_mass;
   if (s.count_rate > 0) {
     want = std::llround(s.count_rate * elapsed) - tot.inserted;
-    if (s.kind.count > 0) want = std::min(want, s.kind.count - tot.inserted);
   } else {
     want_mass = s.mass_rate * elapsed - tot.mass;
     if (s.kind.total_mass > 0) want_mass = std::min(want_mass, s.kind.total_mass - tot.mass);
-    // Estimated count: for the pool size only.
-    const double rm = s.shape >= 0 ? 0 : s.kind.radius_mean;
-    const double m_mean = s.shape >= 0 ? m_body : sphere_mass(rm, s.kind.density);
-    want = want_mass > 0 ? static_cast<long long>(std::ceil(want_mass / m_mean)) + 1 : 0;
-    if (s.kind.count > 0) want = std::min(want, s.kind.count - tot.inserted);
+    want = kPoolMax;  // until the sizes drawn below reach want_mass
   }
-  if (want <= 0) {
-    tot.missed = 0;
-    return;
-  }
+  if (s.kind.count > 0) want = std::min(want, s.kind.count - tot.inserted);
   // The batch's generator: the same on every rank and after a restart.
   std::mt19937_64 rng(s.kind.seed + 0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(b + 1));
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  const long long pool = std::min(kPoolMax, kPoolPerParticle * want + kPoolMin);
-  pool_.resize(static_cast<std::size_t>(pool));
+  // The batch's particles, sizes first (a mass batch: until they reach its
+  // mass); then kAttempts sites for each. A particle takes its first free
+  // site, so a crowded source does not favour the small sizes.
+  radii_.clear();
+  double drawn_mass = 0;
+  while (static_cast<long long>(radii_.size()) < want &&
+         (s.count_rate > 0 || drawn_mass < want_mass)) {
+    const double r = s.shape >= 0 ? s.bounding_radius : draw_radius(s.kind, rng);
+    radii_.push_back(r);
+    drawn_mass += s.shape >= 0 ? m_body : sphere_mass(r, s.kind.density);
+  }
+  if (radii_.empty()) {
+    tot.missed = 0;
+    return;
+  }
+  const long long n_want = static_cast<long long>(radii_.size());
+  const long long attempts = std::max(1LL, std::min(kAttempts, kPoolMax / n_want));
+  pool_.resize(static_cast<std::size_t>(n_want * attempts));
   const Vec3 n = s.source == FactorySpec::Source::face ? s.face_normal() : Vec3::Zero();
   const double depth = s.source == FactorySpec::Source::face ? s.face_depth() : 0.0;
   const double la = s.edge_a.norm(), lb = s.edge_b.norm();
   double r_pool = 0;
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-  for (Candidate& c : pool_) {
-    c.r = s.shape >= 0 ? s.bounding_radius : draw_radius(s.kind, rng);
+  for (std::size_t c = 0; c < pool_.size(); ++c) {
+    Candidate& cand = pool_[c];
+    cand.r = radii_[c / static_cast<std::size_t>(attempts)];
     if (s.source == FactorySpec::Source::box) {
       for (int d = 0; d < 3; ++d) {
-        const double a = s.lo[d] + c.r, z = s.hi[d] - c.r;
-        c.x[d] = a < z ? a + (z - a) * u01(rng) : 0.5 * (s.lo[d] + s.hi[d]);
+        const double a = s.lo[d] + cand.r, z = s.hi[d] - cand.r;
+        cand.x[d] = a < z ? a + (z - a) * u01(rng) : 0.5 * (s.lo[d] + s.hi[d]);
       }
     } else {
-      const double ea = std::min(0.5, c.r / la), eb = std::min(0.5, c.r / lb);
+      const double ea = std::min(0.5, cand.r / la), eb = std::min(0.5, cand.r / lb);
       const double sa = ea + (1 - 2 * ea) * u01(rng), sb = eb + (1 - 2 * eb) * u01(rng);
-      const double d = c.r + depth * u01(rng);
-      c.x = s.origin + sa * s.edge_a + sb * s.edge_b + d * n;
+      const double d = cand.r + depth * u01(rng);
+      cand.x = s.origin + sa * s.edge_a + sb * s.edge_b + d * n;
     }
-    r_pool = std::max(r_pool, c.r);
-    lo = lo.cwiseMin(c.x);
-    hi = hi.cwiseMax(c.x);
+    r_pool = std::max(r_pool, cand.r);
+    lo = lo.cwiseMin(cand.x);
+    hi = hi.cwiseMax(cand.x);
   }
   // Sites taken by particles this rank owns (only owned ones exist here).
   const double cell = 2.0 * r_pool;
@@ -191,58 +199,61 @@ void ParticleFactories::insert_batch(Simulation& sim, std::size_t k) {
   // Accept in pool order: free, and apart from the batch's accepted ones.
   std::unordered_multimap<long long, int> accepted;
   const Vec3 g = sim.config().gravity;
+  // A new particle is free of contacts, so gravity is its only force (a
+  // scene's body force aside): inserted with v - g dt/2, the step's closing
+  // half kick gives it exactly `velocity` at this step's time, the state
+  // the ledger books.
+  const Vec3 v_insert = s.kind.velocity - 0.5 * sim.config().dt * g;
   const bool root = sim.decomposition().rank() == 0;
   long long placed = 0;
   double placed_mass = 0, energy = 0;
-  for (std::size_t c = 0; c < pool_.size(); ++c) {
-    if (s.count_rate > 0 ? placed >= want : placed_mass >= want_mass || placed >= want) break;
-    if (taken_all_[c]) continue;
-    const Candidate& cand = pool_[c];
-    const long long ci = cell_of(cand.x, 0), cj = cell_of(cand.x, 1), cl = cell_of(cand.x, 2);
-    bool free = true;
-    for (long long di = -1; di <= 1 && free; ++di)
-      for (long long dj = -1; dj <= 1 && free; ++dj)
-        for (long long dl = -1; dl <= 1 && free; ++dl) {
-          const auto range = accepted.equal_range(key(ci + di, cj + dj, cl + dl));
-          for (auto it = range.first; it != range.second && free; ++it) {
-            const Candidate& o = pool_[it->second];
-            const double need = o.r + cand.r;
-            free = (o.x - cand.x).squaredNorm() >= need * need;
+  for (long long j = 0; j < n_want; ++j) {
+    for (long long at = 0; at < attempts; ++at) {
+      const std::size_t c = static_cast<std::size_t>(j * attempts + at);
+      if (taken_all_[c]) continue;
+      const Candidate& cand = pool_[c];
+      const long long ci = cell_of(cand.x, 0), cj = cell_of(cand.x, 1), cl = cell_of(cand.x, 2);
+      bool free = true;
+      for (long long di = -1; di <= 1 && free; ++di)
+        for (long long dj = -1; dj <= 1 && free; ++dj)
+          for (long long dl = -1; dl <= 1 && free; ++dl) {
+            const auto range = accepted.equal_range(key(ci + di, cj + dj, cl + dl));
+            for (auto it = range.first; it != range.second && free; ++it) {
+              const Candidate& o = pool_[it->second];
+              const double need = o.r + cand.r;
+              free = (o.x - cand.x).squaredNorm() >= need * need;
+            }
           }
-        }
-    if (!free) continue;
-    accepted.emplace(key(ci, cj, cl), static_cast<int>(c));
-    const std::int64_t gid = next_gid_++;
-    Quat q = Quat::Identity();
-    if (s.shape >= 0 && s.random_orientation) {
-      // Shoemake's uniform rotation, drawn on every rank (same stream).
-      const double u1 = u01(rng), u2 = 2 * std::numbers::pi * u01(rng),
-                   u3 = 2 * std::numbers::pi * u01(rng);
-      q = Quat(std::sqrt(u1) * std::cos(u3), std::sqrt(1 - u1) * std::sin(u2),
-               std::sqrt(1 - u1) * std::cos(u2), std::sqrt(u1) * std::sin(u3));
+      if (!free) continue;
+      accepted.emplace(key(ci, cj, cl), static_cast<int>(c));
+      const std::int64_t gid = next_gid_++;
+      Quat q = Quat::Identity();
+      if (s.shape >= 0 && s.random_orientation) {
+        // Shoemake's uniform rotation, drawn on every rank (same stream).
+        const double u1 = u01(rng), u2 = 2 * std::numbers::pi * u01(rng),
+                     u3 = 2 * std::numbers::pi * u01(rng);
+        q = Quat(std::sqrt(u1) * std::cos(u3), std::sqrt(1 - u1) * std::sin(u2),
+                 std::sqrt(1 - u1) * std::cos(u2), std::sqrt(u1) * std::sin(u3));
+      }
+      const double m = s.shape >= 0 ? m_body : sphere_mass(cand.r, s.kind.density);
+      if (root) {
+        if (s.shape >= 0)
+          sim.particles.add_body(gid, s.kind.material, s.shape, s.bounding_radius, m,
+                                 s.body_inertia, cand.x, q, v_insert);
+        else
+          sim.particles.add_sphere(gid, s.kind.material, cand.r, s.kind.density, cand.x, v_insert);
+        energy += 0.5 * m * s.kind.velocity.squaredNorm() - m * g.dot(cand.x);
+      }
+      ++placed;
+      placed_mass += m;
+      break;
     }
-    const double m = s.shape >= 0 ? m_body : sphere_mass(cand.r, s.kind.density);
-    if (root) {
-      if (s.shape >= 0)
-        sim.particles.add_body(gid, s.kind.material, s.shape, s.bounding_radius, m, s.body_inertia,
-                               cand.x, q, s.kind.velocity);
-      else
-        sim.particles.add_sphere(gid, s.kind.material, cand.r, s.kind.density, cand.x,
-                                 s.kind.velocity);
-      energy += 0.5 * m * s.kind.velocity.squaredNorm() - m * g.dot(cand.x);
-    }
-    ++placed;
-    placed_mass += m;
   }
   tot.inserted += placed;
   tot.mass += placed_mass;
-  // The shortfall so far (0 once a later batch has caught up).
-  tot.missed = s.count_rate > 0 ? std::max(0LL, want - placed)
-               : placed_mass + 1e-12 * want_mass >= want_mass
-                   ? 0
-                   : static_cast<long long>(std::ceil(
-                         (want_mass - placed_mass) /
-                         (s.shape >= 0 ? m_body : sphere_mass(s.kind.radius_mean, s.kind.density))));
+  // The particles this batch could not place (a later batch may catch up:
+  // the rate's target is cumulative).
+  tot.missed = n_want - placed;
   sim.note_inserted(placed, root ? energy : 0.0);
 }
 
@@ -260,8 +271,8 @@ void ParticleFactories::load_state(const std::map<std::string, std::vector<doubl
   for (std::size_t k = 0; k < specs_.size(); ++k) {
     const auto it = state.find("factory." + std::to_string(k));
     if (it == state.end() || it->second.size() != 4)
-      throw std::runtime_error("the checkpoint has no state of factory insertion." +
-                               std::to_string(k) + " (it was written without that factory)");
+      throw std::runtime_error("the checkpoint has no state of the factory " + specs_[k].name +
+                               " (it was written without that factory)");
     totals_[k] = {std::llround(it->second[0]), std::llround(it->second[1]), it->second[2],
                   std::llround(it->second[3])};
   }

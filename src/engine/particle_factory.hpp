@@ -7,10 +7,12 @@
 //
 // A batch goes in at a neighbour-list rebuild (the engine forces one when
 // a batch is due, Fix::insertion_due), when every rank holds only its owned
-// particles: it draws a pool of candidate sites and sizes from a generator
-// seeded by (seed, factory, batch), every rank checks the pool against the
-// particles it owns, one reduction gives the sites that are taken, and the
-// first free, mutually apart candidates are accepted in pool order. The
+// particles: from a generator seeded by (seed, factory, batch) it draws the
+// batch's sizes and 8 candidate sites for each, every rank checks the sites
+// against the particles it owns, one reduction gives the sites that are
+// taken, and each particle in turn takes its first site that is free and
+// apart from the ones already taken (so a crowded source does not favour
+// the small sizes). The
 // accepted set is therefore the same on any rank count and after a restart
 // (the factory's state is its batch counter and totals, in the checkpoint's
 // scene state). Rank 0 appends them; the migration of the same rebuild
@@ -32,22 +34,23 @@
 namespace seeddem {
 
 struct FactorySpec {
+  std::string name;  // its input path, e.g. "insertion.1" (messages)
   // What is inserted: material, density, radius distribution, velocity,
   // seed (InsertionSpec's fields; count / total_mass: the total, 0: none).
   InsertionSpec kind;
   int shape = -1;  // index in the ShapeTable, -1: spheres
   bool random_orientation = true;
-  double body_mass = 0;                   // shaped bodies
-  Vec3 body_inertia = Vec3::Zero();       // principal
-  double bounding_radius = 0;             // shaped bodies
+  double body_mass = 0;              // shaped bodies
+  Vec3 body_inertia = Vec3::Zero();  // principal
+  double bounding_radius = 0;        // shaped bodies
   enum class Source { box, face } source = Source::box;
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // box: centres stay r inside it
   // face: origin + s a + t b (s, t in [0, 1]); particles go into the layer
   // from r to r + depth downstream of it (the side `velocity` points to).
   Vec3 origin = Vec3::Zero(), edge_a = Vec3::Zero(), edge_b = Vec3::Zero();
-  double count_rate = 0;  // particles / s, or ...
-  double mass_rate = 0;   // ... kg / s
-  double start = 0;       // s
+  double count_rate = 0;                                 // particles / s, or ...
+  double mass_rate = 0;                                  // ... kg / s
+  double start = 0;                                      // s
   double end = std::numeric_limits<double>::infinity();  // s
   double interval = 0;                                   // s between batches
 
@@ -100,6 +103,7 @@ class ParticleFactories : public Fix {
     double r;
   };
   std::vector<Candidate> pool_;
+  std::vector<double> radii_;
   std::vector<int> taken_, taken_all_;
 
   double batch_time(std::size_t k, long long b) const;

@@ -682,6 +682,12 @@ void Simulation::integrate_ledger(double weight) {
 }
 
 void Simulation::pair_forces() {
+  Vec3* record = nullptr;
+  if (record_contacts_) {
+    pair_force_.assign(pairs_.size(), Vec3::Zero());
+    record = pair_force_.data();
+    recorded_step_ = step_;
+  }
   if (ellipsoids_) {
     pair_forces_ellipsoids();
     return;
@@ -693,10 +699,10 @@ void Simulation::pair_forces() {
   auto loop = [&](std::size_t k0, std::size_t k1) {
     if (cfg_.rolling == RollingModel::none)
       sphere_pair_loop<false>(p, pairs_, k0, k1, materials_, cfg_.dt, cfg_.rolling,
-                              counters_.contacts_started, contact_power_);
+                              counters_.contacts_started, contact_power_, record);
     else
       sphere_pair_loop<true>(p, pairs_, k0, k1, materials_, cfg_.dt, cfg_.rolling,
-                             counters_.contacts_started, contact_power_);
+                             counters_.contacts_started, contact_power_, record);
   };
   loop(0, pairs_.n_interior);
   if (halo_pending_) {
@@ -1047,6 +1053,36 @@ EnergyBalance Simulation::energy_balance() const {
                           b.kinetic + b.removed + std::abs(b.inserted);
   b.relative_error = turnover > 0 ? std::abs(b.error) / turnover : 0.0;
   return b;
+}
+
+bool Simulation::owned_contacts(ContactTable& out) const {
+  out = ContactTable{};
+  if (recorded_step_ != step_ || pair_force_.size() != pairs_.size()) return false;
+  const Particles& cp = contact_view();
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    if (!pairs_.touching[k]) continue;
+    const int a = pairs_.first[k], b = pairs_.second[k];
+    // The lower id is first; the rank that owns it writes the contact (an
+    // owned-ghost pair is listed on both ranks).
+    if (static_cast<std::size_t>(a) >= cp.n_local) continue;
+    double r_eff = 0;
+    const double overlap = pair_overlap(cp, k, &r_eff);
+    // From b towards a: the pair's common normal for ellipsoids, else the
+    // line of the (sub-)sphere centres.
+    const Vec3 n = is_ellipsoid(cp, a) || is_ellipsoid(cp, b) ? pair_warm_[k]
+                                                              : Vec3((cp.x[a] - cp.x[b]).normalized());
+    const Vec3& xa = multisphere_ ? particles.x[sub_body_[a]] : cp.x[a];
+    const Vec3& xb = multisphere_ ? particles.x[sub_body_[b]] : cp.x[b];
+    const int shift = multisphere_ ? kSubShift : 0;
+    out.id.push_back(cp.gid[a] >> shift);
+    out.id.push_back(cp.gid[b] >> shift);
+    for (int d = 0; d < 3; ++d) out.points.push_back(xa[d]);
+    for (int d = 0; d < 3; ++d) out.points.push_back(xb[d]);
+    for (int d = 0; d < 3; ++d) out.force.push_back(pair_force_[k][d]);
+    out.normal_force.push_back(pair_force_[k].dot(n));
+    out.overlap.push_back(overlap);
+  }
+  return true;
 }
 
 long long Simulation::contact_count() const {

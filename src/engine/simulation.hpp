@@ -184,6 +184,23 @@ class Simulation {
   // The machine (rank 0) may drive a wall's pose directly each step.
   void set_wall_pose(int wall, const Pose& pose);
 
+  // Contact output (output.contacts, LIGGGHTS' compute pair/gran/local):
+  // with recording on, the force loop keeps each pair's force of the step
+  // (the run turns it on for the snapshot steps only).
+  void set_record_contacts(bool on) { record_contacts_ = on; }
+  struct ContactTable {
+    std::vector<std::int64_t> id;  // 2 per contact: the two particles (bodies), lower id first
+    std::vector<double> points;    // 6 per contact: the two centres (m)
+    std::vector<double> force;     // 3 per contact: on the first by the second (N)
+    std::vector<double> normal_force;  // its component along the contact normal (N, > 0: repulsion)
+    std::vector<double> overlap;       // m
+    std::size_t size() const { return overlap.size(); }
+  };
+  // The touching particle pairs whose first (lower-id) particle this rank
+  // owns, each contact once over all ranks, with the forces of the current
+  // step. False (and `out` empty) when the step was not recorded.
+  bool owned_contacts(ContactTable& out) const;
+
   // Particles a fix will insert during the run (factories): the largest
   // bounding radius and the largest radius the contacts see, so that setup()
   // sizes the ghost layer and the cells for them too.
@@ -209,6 +226,9 @@ class Simulation {
   ContactPower contact_power_;
   double wall_power_ = 0, fix_power_ = 0;
   double ledger_initial_ = 0, ledger_ke0_ = 0, ledger_pe0_ = 0;
+  bool record_contacts_ = false;
+  long long recorded_step_ = -1;  // the step whose pair forces pair_force_ holds
+  std::vector<Vec3> pair_force_;  // per listed pair: force on first by second (recording only)
   double inserted_energy_ = 0;      // kinetic + potential of inserted particles (this rank)
   long long inserted_count_ = 0;    // inserted by fixes since the start (global)
   double insert_bounding_radius_ = 0, insert_contact_radius_ = 0;

@@ -160,7 +160,8 @@ void Simulation::pair_forces_ellipsoids() {
   const double dt = cfg_.dt;
   update_ellipsoid_frames();
   counters_.ellipsoid_listed_pairs += static_cast<long long>(pairs_.size());
-  const SpherePairView view(p, pairs_);
+  SpherePairView view(p, pairs_);
+  view.record = record_contacts_ ? pair_force_.data() : nullptr;  // contact output
   // Pass 1, every listed pair: those proved apart are done here; the pairs
   // with a force to compute go to work_k_, in list order: k for a pair to
   // search, -(k + 1) for a sphere-sphere pair of a mixed scene. Counted in
@@ -290,6 +291,7 @@ void Simulation::pair_forces_ellipsoids() {
     g.mass_b = p.mass[b];
     const PairCoefficients& coef = materials_.coeff(p.material[a], p.material[b]);
     const ContactResult r = hertz_mindlin(coef, g, dt, pairs_.xi[k], cfg_.rolling, &pairs_.roll[k]);
+    if (record_contacts_) pair_force_[k] = r.force;
     if (static_cast<std::size_t>(a) < nlocal) {
       contact_power_.add(r);
       p.f[a] += r.force;

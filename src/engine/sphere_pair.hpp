@@ -36,6 +36,7 @@ struct SpherePairView {
   const int* material;
   Vec3* f;
   Vec3* torque;
+  Vec3* record = nullptr;  // per pair: the force on first (contact output only)
 
   SpherePairView(Particles& p, NeighborList& pairs)
       : nlocal(p.n_local),
@@ -102,6 +103,7 @@ template <bool kRolling>
   const ContactResult r = hertz_mindlin(c, g, dt, p.xi[k], kRolling ? rolling : RollingModel::none,
                                         kRolling ? p.roll + k : nullptr);
   const Vec3 nt = g.normal.cross(r.tangential);  // n x F_t
+  if (p.record) p.record[k] = r.force;  // null except on recorded steps
   if (static_cast<std::size_t>(a) < p.nlocal) {
     power.add(r);  // a: the lower gid, so an owned-ghost pair counts once
     p.f[a] += r.force;
@@ -123,8 +125,9 @@ template <bool kRolling>
 template <bool kRolling>
 void sphere_pair_loop(Particles& particles, NeighborList& pairs, std::size_t k0, std::size_t k1,
                       const MaterialTable& mats, double dt, RollingModel rolling,
-                      long long& started, ContactPower& power) {
-  const SpherePairView view(particles, pairs);
+                      long long& started, ContactPower& power, Vec3* record = nullptr) {
+  SpherePairView view(particles, pairs);
+  view.record = record;
   long long s = started;
   ContactPower sum = power;
   for (std::size_t k = k0; k < k1; ++k)

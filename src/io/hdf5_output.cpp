@@ -766,7 +766,12 @@ ResultsFile::ResultsFile(MPI_Comm comm, std::string path, const RunInfo& info, i
         else if (n.rfind("step_", 0) == 0) {
           // (names are iterated in order, so the index is in step order)
           H5Handle g = open_group(snaps, n);
-          index_.push_back({n, read_attr_double(g, "time"), read_attr_ll(g, "particles")});
+          long long contacts = -1;
+          if (has_link(g, "contacts")) {
+            H5Handle cg = open_group(g, "contacts");
+            contacts = read_attr_ll(cg, "contacts");
+          }
+          index_.push_back({n, read_attr_double(g, "time"), read_attr_ll(g, "particles"), contacts});
         }
     }
     write_attr(file, "restarted_at_step", resume_step);
@@ -897,10 +902,42 @@ void ResultsFile::write_snapshot(const Simulation& sim) {
     write_rows(g, "shape", H5T_NATIVE_INT, H5T_STD_I32LE, ints.data(), T, O, M, 1, compression_,
                "-", &cost_.bytes);
   }
+  long long contacts = -1;  // not written
+  if (contacts_) {
+    Simulation::ContactTable ct;
+    // Recorded or not: the same on every rank (the run records the
+    // snapshot steps; a snapshot at a stop may find none).
+    if (sim.owned_contacts(ct)) {
+      long long my_c = static_cast<long long>(ct.size()), off_c = 0;
+      MPI_Exscan(&my_c, &off_c, 1, MPI_LONG_LONG, MPI_SUM, comm_);
+      if (rank_ == 0) off_c = 0;
+      MPI_Allreduce(&my_c, &contacts, 1, MPI_LONG_LONG, MPI_SUM, comm_);
+      H5Handle cg = create_group(g, "contacts");
+      write_attr(cg, "contacts", contacts);
+      const hsize_t CT = static_cast<hsize_t>(contacts), CO = static_cast<hsize_t>(off_c),
+                    CM = static_cast<hsize_t>(my_c);
+      write_rows(cg, "id", H5T_NATIVE_INT64, H5T_STD_I64LE, ct.id.data(), CT, CO, CM, 2,
+                 compression_, "-", &cost_.bytes);
+      write_rows(cg, "points", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, ct.points.data(), 2 * CT, 2 * CO,
+                 2 * CM, 3, compression_, "m", &cost_.bytes);
+      // The segment of contact i joins points 2i and 2i + 1 (XDMF Polyline).
+      std::vector<std::int64_t> lines(2 * ct.size());
+      for (std::size_t i = 0; i < lines.size(); ++i) lines[i] = 2 * off_c + static_cast<long long>(i);
+      write_rows(cg, "lines", H5T_NATIVE_INT64, H5T_STD_I64LE, lines.data(), CT, CO, CM, 2,
+                 compression_, "-", &cost_.bytes);
+      write_rows(cg, "force", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, ct.force.data(), CT, CO, CM, 3,
+                 compression_, "N", &cost_.bytes);
+      write_rows(cg, "normal_force", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, ct.normal_force.data(), CT,
+                 CO, CM, 1, compression_, "N", &cost_.bytes);
+      write_rows(cg, "overlap", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, ct.overlap.data(), CT, CO, CM, 1,
+                 compression_, "m", &cost_.bytes);
+      cg.close("closing contacts group");
+    }
+  }
   g.close("closing snapshot group");
   snaps.close("closing /snapshots");
   file.close("closing " + path_);
-  const XdmfSnapshot entry{step_name(sim.step_count()), sim.time(), total};
+  const XdmfSnapshot entry{step_name(sim.step_count()), sim.time(), total, contacts};
   if (!index_.empty() && index_.back().group == entry.group)
     index_.back() = entry;
   else
@@ -920,6 +957,10 @@ void ResultsFile::write_index() const {
     return;
   }
   write_xdmf_index(xdmf.string(), h5.filename().string(), index_, shaped_);
+  // contacts.xdmf beside it: the force network of the snapshots with contacts.
+  const fs::path cx = h5.parent_path() / "contacts.xdmf";
+  if (std::any_of(index_.begin(), index_.end(), [](const XdmfSnapshot& s) { return s.contacts > 0; }))
+    write_xdmf_contacts(cx.string(), h5.filename().string(), index_);
 }
 
 void ResultsFile::write_series(const std::vector<SeriesTable>& tables) {
@@ -1241,10 +1282,11 @@ std::vector<std::string> checkpoint_incompatibilities(const CheckpointHeader& h,
   if (h.scene_type != info.scene_type)
     diff("scene type '" + h.scene_type + "' in the checkpoint, '" + info.scene_type +
          "' in the input");
+  // (Particles its factories inserted since are not the input's.)
   if (h.inserted - h.factory != info.particles)
-    diff(std::to_string(h.inserted - h.factory) +
-         " particles inserted before the checkpoint's run started, " +
-         std::to_string(info.particles) + " by the input");
+    diff(std::to_string(h.inserted - h.factory) + " particles inserted in the checkpoint's run" +
+         (h.factory > 0 ? " before its factories" : "") + ", " + std::to_string(info.particles) +
+         " by the input");
   if (h.materials.size() != info.materials.size()) {
     diff(std::to_string(h.materials.size()) + " materials in the checkpoint, " +
          std::to_string(info.materials.size()) + " in the input");

@@ -78,6 +78,9 @@ class ResultsFile {
   void write_results(const std::string& group, const std::vector<SeriesTable>& tables);
   const std::string& path() const { return path_; }
   const OutputCost& cost() const { return cost_; }
+  // output.contacts: each snapshot also gets /contacts (the recorded
+  // step's touching pairs, Simulation::owned_contacts) and contacts.xdmf.
+  void set_contacts(bool on) { contacts_ = on; }
 
  private:
   // `path.writing` marks a write under way (see hdf5_output.cpp).
@@ -107,6 +110,7 @@ class ResultsFile {
   std::vector<XdmfSnapshot> index_;
   bool shaped_ = false;
   void write_index() const;
+  bool contacts_ = false;
 };
 
 // Reads every table under `group` of an HDF5 file written by ResultsFile

@@ -28,6 +28,9 @@ OutputPlan parse_output_plan(const InputNode& root, double dt) {
       out->in_range("snapshot_interval", plan.snapshot_interval, 0.0, 1e30, false, true);
   plan.hdf5 = out->boolean("snapshots", true);
   plan.compression = static_cast<int>(out->integer_in("compression", plan.compression, 0, 9));
+  plan.contacts = out->boolean("contacts", false);
+  if (plan.contacts && !plan.hdf5)
+    out->fail("contacts", "needs the snapshots (output.snapshots: true): they are written there");
 
   if (const std::optional<InputNode> vtk = out->optional_child("vtk")) {
     plan.vtk = vtk->boolean("enabled", true);
@@ -78,6 +81,14 @@ OutputVolume estimate_output_volume(const OutputPlan& plan, long long steps, dou
   if (plan.hdf5) {
     v.snapshots = writes(plan.snapshot_every, steps);
     v.results_bytes = static_cast<double>(v.snapshots) * particles * kSnapshotBytes;
+    // Contacts: id, lines (2 x 8 B), two centres (48 B), force (24 B),
+    // normal force and overlap (16 B) each; a packed bed's coordination
+    // number of about 6 gives 3 contacts a particle (an upper bound for a
+    // loose or flowing one).
+    constexpr double kContactBytes = 32 + 48 + 24 + 16, kContactsPerParticle = 3;
+    if (plan.contacts)
+      v.results_bytes += static_cast<double>(v.snapshots) * particles * kContactsPerParticle *
+                         kContactBytes;
   }
   if (plan.vtk) {
     // Inline base64 of zlib blocks: zlib's gain on the arrays about offsets

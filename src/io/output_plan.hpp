@@ -15,6 +15,9 @@ struct OutputPlan {
   double snapshot_interval = 0.05;  // s; 0: only the first and the last step
   long long snapshot_every = 0;     // steps (0: none between first and last)
   int compression = 1;              // deflate level 0..9 for snapshot datasets (0: none)
+  // Each snapshot's particle contacts (pairs, force, overlap) in
+  // /snapshots/step_*/contacts and contacts.xdmf (force chains in ParaView).
+  bool contacts = false;
 
   // The ParaView series (vtk/ + series.pvd).
   bool vtk = true;

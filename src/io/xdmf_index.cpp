@@ -67,18 +67,74 @@ std::string xdmf_index_text(const std::string& h5_name, const std::vector<XdmfSn
   return o.str();
 }
 
-void write_xdmf_index(const std::string& path, const std::string& h5_name,
-                      const std::vector<XdmfSnapshot>& snaps, bool shaped) {
+std::string xdmf_contacts_text(const std::string& h5_name, const std::vector<XdmfSnapshot>& snaps) {
+  std::ostringstream o;
+  o.precision(17);
+  o << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+    << "<Xdmf Version=\"2.0\">\n  <Domain>\n"
+    << "    <Grid Name=\"contacts\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  auto item = [&](const XdmfSnapshot& s, long long rows, const char* dataset, int width,
+                  const char* type, int precision) {
+    o << "        <DataItem Dimensions=\"" << rows;
+    if (width > 1) o << " " << width;
+    o << "\" NumberType=\"" << type << "\" Precision=\"" << precision << "\" Format=\"HDF\">"
+      << h5_name << ":/snapshots/" << s.group << "/contacts/" << dataset << "</DataItem>\n";
+  };
+  for (const XdmfSnapshot& s : snaps) {
+    if (s.contacts <= 0) continue;
+    o << "     <Grid Name=\"" << s.group << "\" GridType=\"Uniform\">\n"
+      << "      <Time Value=\"" << s.time << "\"/>\n"
+      << "      <Topology TopologyType=\"Polyline\" NumberOfElements=\"" << s.contacts
+      << "\" NodesPerElement=\"2\">\n";
+    item(s, s.contacts, "lines", 2, "Int", 8);
+    o << "      </Topology>\n      <Geometry GeometryType=\"XYZ\">\n";
+    item(s, 2 * s.contacts, "points", 3, "Float", 8);
+    o << "      </Geometry>\n";
+    const struct {
+      const char* name;
+      int width;
+      const char* kind;
+      const char* type;
+      int precision;
+    } cells[] = {{"id", 2, "Matrix", "Int", 8},
+                 {"force", 3, "Vector", "Float", 8},
+                 {"normal_force", 1, "Scalar", "Float", 8},
+                 {"overlap", 1, "Scalar", "Float", 8}};
+    for (const auto& c : cells) {
+      o << "      <Attribute Name=\"" << c.name << "\" AttributeType=\"" << c.kind
+        << "\" Center=\"Cell\">\n";
+      item(s, s.contacts, c.name, c.width, c.type, c.precision);
+      o << "      </Attribute>\n";
+    }
+    o << "     </Grid>\n";
+  }
+  o << "    </Grid>\n  </Domain>\n</Xdmf>\n";
+  return o.str();
+}
+
+namespace {
+void write_atomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp);
-    f << xdmf_index_text(h5_name, snaps, shaped);
+    f << text;
     f.flush();
     if (!f) throw OutputError("cannot write " + tmp);
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw OutputError("cannot rename " + tmp + " to " + path + ": " + ec.message());
+}
+}  // namespace
+
+void write_xdmf_contacts(const std::string& path, const std::string& h5_name,
+                         const std::vector<XdmfSnapshot>& snaps) {
+  write_atomically(path, xdmf_contacts_text(h5_name, snaps));
+}
+
+void write_xdmf_index(const std::string& path, const std::string& h5_name,
+                      const std::vector<XdmfSnapshot>& snaps, bool shaped) {
+  write_atomically(path, xdmf_index_text(h5_name, snaps, shaped));
 }
 
 }  // namespace seeddem

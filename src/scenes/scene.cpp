@@ -181,6 +181,7 @@ std::map<std::string, double> Scene::metrics() const {
   m["energy_scene_force_work_J"] = e.fix_work;
   m["energy_spring_stiffness_work_J"] = e.spring_work;
   m["energy_removed_J"] = e.removed;
+  m["energy_inserted_J"] = e.inserted;  // by factories (0 without)
   m["energy_balance_error_J"] = e.error;
   m["energy_balance_error_relative"] = e.relative_error;
   m["particles"] = static_cast<double>(np);

@@ -251,7 +251,7 @@ int fewest_fitting_spheres(const Vec3& axes, ClumpMethod method) {
 
 // Random sequential addition packs at most about 38 % (insertion.cpp); a
 // factory's batch must fit well below it, or most of it is carried over.
-constexpr double kFactoryBatchFill = 0.3;
+constexpr double kFactoryBatchFill = 0.2;
 
 // An insertion with `rate` (a factory, engine/particle_factory.hpp): the
 // particle kind `kind` is parsed already; this reads the rate, the source
@@ -260,6 +260,7 @@ FactorySpec parse_factory(const InputNode& in, const InsertionSpec& kind, int sh
                           bool random_orientation, const Shape* shape,
                           const SimulationConfig& cfg, double duration) {
   FactorySpec f;
+  f.name = in.path();
   f.kind = kind;
   f.shape = shape_index;
   f.random_orientation = random_orientation;
@@ -276,6 +277,35 @@ FactorySpec parse_factory(const InputNode& in, const InsertionSpec& kind, int sh
   if (!f.kind.velocity.allFinite() || f.kind.velocity.norm() > 1e3)
     in.fail("velocity", "each component must be finite, |v| <= 1000 m/s");
   const double r = f.max_radius();
+  const Vec3 v = f.kind.velocity;
+  // The source first (the interval's default depends on it).
+  if (in.has("region") == in.has("face"))
+    in.fail("region", "give a factory either 'region' (a box) or 'face' (a parallelogram)");
+  if (in.has("region")) {
+    const InputNode reg = in.child("region");
+    f.source = FactorySpec::Source::box;
+    f.lo = reg.vec3("min");
+    f.hi = reg.vec3("max");
+    reg.finish();
+    if (((f.hi - f.lo).array() < 2.0 * r).any())
+      in.fail("region", "smaller than one particle (largest radius " + fmt(r, " m") + ")");
+  } else {
+    const InputNode fc = in.child("face");
+    f.source = FactorySpec::Source::face;
+    f.origin = fc.vec3("origin");
+    f.edge_a = fc.vec3("edge_a");
+    f.edge_b = fc.vec3("edge_b");
+    fc.finish();
+    if (!(f.edge_a.cross(f.edge_b).norm() > 0))
+      in.fail("face", "edge_a and edge_b must not be parallel");
+    const Vec3 n = f.edge_a.cross(f.edge_b).normalized();
+    if (!(std::abs(v.dot(n)) > 1e-6 * v.norm()) || v.norm() == 0)
+      in.fail("velocity",
+              "a face factory needs a velocity through its face (the side the particles go to)");
+    if (f.edge_a.norm() < 2.0 * r || f.edge_b.norm() < 2.0 * r)
+      in.fail("face", "an edge is shorter than one particle (largest diameter " + fmt(2 * r, " m") +
+                          ")");
+  }
   const InputNode rate = in.child("rate");
   if (rate.has("count_per_s") == rate.has("mass_per_s"))
     rate.fail("count_per_s", "give exactly one of 'count_per_s' and 'mass_per_s'");
@@ -285,19 +315,14 @@ FactorySpec parse_factory(const InputNode& in, const InsertionSpec& kind, int sh
   f.end = rate.positive("end", duration);
   if (!(f.end > f.start)) rate.fail("end", "must be later than start (" + fmt(f.start, " s") + ")");
   // Interval: by default the time a particle needs to clear one diameter
-  // (at its velocity, or falling from rest), so a batch does not land on
-  // the last one.
+  // (at its velocity through the face, or at its speed or falling from rest
+  // in a box), so a batch does not land on the last one.
   double clear = std::numeric_limits<double>::infinity();
-  const Vec3 v = f.kind.velocity;
-  const Vec3 n_face = [&] {
-    if (!in.has("face")) return Vec3(Vec3::Zero());
-    const InputNode fc = in.child("face");
-    const Vec3 a = fc.vec3("edge_a"), b = fc.vec3("edge_b");
-    return a.cross(b).norm() > 0 ? Vec3(a.cross(b).normalized()) : Vec3(Vec3::Zero());
-  }();
-  const double v_out = in.has("face") ? std::abs(v.dot(n_face)) : v.norm();
+  const double v_out = f.source == FactorySpec::Source::face
+                           ? std::abs(v.dot(f.edge_a.cross(f.edge_b).normalized()))
+                           : v.norm();
   if (v_out > 0) clear = 2.0 * r / v_out;
-  if (!in.has("face") && cfg.gravity.norm() > 0)
+  if (f.source == FactorySpec::Source::box && cfg.gravity.norm() > 0)
     clear = std::min(clear, std::sqrt(4.0 * r / cfg.gravity.norm()));
   if (rate.has("interval")) {
     f.interval = rate.positive("interval");
@@ -307,36 +332,13 @@ FactorySpec parse_factory(const InputNode& in, const InsertionSpec& kind, int sh
     rate.fail("interval", "no default without gravity or velocity: give the time between batches");
   }
   rate.finish();
-  if (in.has("region") == in.has("face"))
-    in.fail("region", "give a factory either 'region' (a box) or 'face' (a parallelogram)");
   double volume = 0;
   std::vector<Vec3> corners;
-  if (in.has("region")) {
-    const InputNode reg = in.child("region");
-    f.source = FactorySpec::Source::box;
-    f.lo = reg.vec3("min");
-    f.hi = reg.vec3("max");
-    reg.finish();
-    if (((f.hi - f.lo).array() < 2.0 * r).any())
-      in.fail("region", "smaller than one particle (largest radius " + fmt(r, " m") + ")");
+  if (f.source == FactorySpec::Source::box) {
     volume = (f.hi - f.lo).prod();
     corners = {f.lo + Vec3::Constant(r), f.hi - Vec3::Constant(r)};
   } else {
-    const InputNode fc = in.child("face");
-    f.source = FactorySpec::Source::face;
-    f.origin = fc.vec3("origin");
-    f.edge_a = fc.vec3("edge_a");
-    f.edge_b = fc.vec3("edge_b");
-    fc.finish();
-    const double area = f.edge_a.cross(f.edge_b).norm();
-    if (!(area > 0)) in.fail("face", "edge_a and edge_b must not be parallel");
-    if (!(std::abs(v.dot(n_face)) > 1e-6 * v.norm()) || v.norm() == 0)
-      in.fail("velocity",
-              "a face factory needs a velocity through its face (the side the particles go to)");
-    if (f.edge_a.norm() < 2.0 * r || f.edge_b.norm() < 2.0 * r)
-      in.fail("face", "an edge is shorter than one particle (largest diameter " + fmt(2 * r, " m") +
-                          ")");
-    volume = area * f.face_depth();
+    volume = f.edge_a.cross(f.edge_b).norm() * f.face_depth();
     const Vec3 n = f.face_normal();
     for (double sa : {0.0, 1.0})
       for (double sb : {0.0, 1.0})
@@ -515,7 +517,6 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
   ShapeTable shapes;
   std::vector<int> spec_shape;  // per insertion: shape index or -1
   std::vector<FactorySpec> factory_specs;  // insertions with a rate
-  std::vector<std::string> factory_inputs;  // their input paths (insertion.N)
   for (const InputNode& in : root.list("insertion")) {
     InsertionSpec s;
     const std::string mat = in.string("material");
@@ -634,7 +635,6 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
       plan.body_groups.push_back(group);
       spec_shape.push_back(shape_index);
       specs.push_back(s);
-      factory_inputs.push_back(in.path());
       factory_specs.push_back(std::move(f));
       in.finish();
       continue;
@@ -885,7 +885,7 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
         << fmt(f.interval, " s") << " into "
         << (f.source == FactorySpec::Source::box ? "its region" : "the layer behind its face")
         << ", at most " << f.capacity() << " particles";
-      factory_notes.emplace_back("factory " + factory_inputs[i], o.str());
+      factory_notes.emplace_back("factory " + f.name, o.str());
     }
     scene.factories = std::make_unique<ParticleFactories>(std::move(factory_specs), next_gid);
     scene.sim->fixes.push_back(scene.factories.get());

@@ -185,6 +185,43 @@ e2e_bg expect_bad psd_table_fraction "$TINY" insertion.0.radius.table.1.mass_fra
   -- --set 'insertion.0.radius={table: [{radius: 0.0015, mass_fraction: 0.5}, {radius: 0.002, mass_fraction: 1.5}]}'
 e2e_bg expect_bad psd_table_radius "$TINY" insertion.0.radius.table.0.radius set "" \
   -- --set 'insertion.0.radius={table: [{mass_fraction: 1.0}]}' 
+# Factories (issue 25): insertion.1 inserts at a rate into a box, or
+# through a face (FACE); what a factory refuses, by key.
+FAC=$WORK/factory.yaml
+write_tiny_scene "$FAC"
+cat >>"$FAC" <<'EOF2'
+  - material: seed
+    radius: 0.0015
+    region: {min: [-0.02, -0.02, 0.041], max: [0.02, 0.02, 0.049]}
+    rate: {count_per_s: 500}
+EOF2
+FACE=$WORK/factory_face.yaml
+write_tiny_scene "$FACE"
+cat >>"$FACE" <<'EOF2'
+  - material: seed
+    radius: 0.0015
+    face: {origin: [-0.02, -0.02, 0.049], edge_a: [0.04, 0, 0], edge_b: [0, 0.04, 0]}
+    velocity: [0.3, 0, 0]
+    rate: {count_per_s: 500}
+EOF2
+FL=$(line_of "$FAC" "rate: {count_per_s: 500}")
+RL=$(line_of "$FAC" "region: {min: [-0.02, -0.02, 0.041]")
+e2e_bg expect_bad factory_two_rates "$FAC" insertion.1.rate.count_per_s "$FL" \
+  "exactly one of 'count_per_s' and 'mass_per_s'" -- --set insertion.1.rate.mass_per_s=0.01
+e2e_bg expect_bad factory_end_before_start "$FAC" insertion.1.rate.end set "later than start" \
+  -- --set insertion.1.rate.start=0.02 --set insertion.1.rate.end=0.015
+e2e_bg expect_bad factory_region_and_face "$FAC" insertion.1.region "$RL" "either 'region'" \
+  -- --set 'insertion.1.face={origin: [0, 0, 0.045], edge_a: [0.01, 0, 0], edge_b: [0, 0.01, 0]}'
+e2e_bg expect_bad factory_batch_too_full "$FAC" insertion.1.rate.count_per_s "$FL" "would fill" \
+  -- --set insertion.1.rate.count_per_s=1e6
+e2e_bg expect_bad factory_lattice_key "$FAC" insertion.1.method set "one-off insertion only" \
+  -- --set insertion.1.method=random
+e2e_bg expect_bad factory_no_interval "$FAC" insertion.1.rate.interval "$FL" "no default" \
+  -- --set 'simulation.gravity=[0, 0, 0]'
+e2e_bg expect_bad factory_outside_domain "$FAC" insertion.1.region "$RL" "outside simulation.domain" \
+  -- --set 'insertion.1.region={min: [-0.02, -0.02, 0.05], max: [0.02, 0.02, 0.07]}'
+e2e_bg expect_bad factory_face_along "$FACE" insertion.1.velocity "$(line_of "$FACE" "velocity: [0.3, 0, 0]")" \
+  "velocity through its face"
 e2e_bg expect_bad set_wrong_type "$TINY" simulation.duration "$(line_of "$TINY" "duration: 0.01")" \
   "value from --set" "expected a number" -- --set simulation.duration=abc
 e2e_bg expect_bad set_malformed "$TINY" insertion.0.count set "malformed value" \

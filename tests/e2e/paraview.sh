@@ -296,6 +296,42 @@ if render_rice; then
 else
   e2e_fail "pvbatch Tensor Glyph runs" "$(grep -v '^ *[0-9]* *0x' "$WORK/pv_rice.out" | tail -20)"
 fi
+# --- force chains: contacts.xdmf through postprocess/force_chains.py (issue 25)
+# The tiny scene with 300 particles (3 layers) settled (0.3 s) with
+# output.contacts: ParaView's XDMF reader
+# finds the last snapshot's contacts (count and largest normal force as
+# results.h5 has them), and the script's Tube view renders.
+CHAINS_PNG=""
+[ ${#RENDER[@]} -gt 0 ] && CHAINS_PNG=$WORK/chains.png
+if timeout 120 "$SEEDDEM" run "$TINY" --quiet --out "$WORK/chains" --set simulation.duration=0.3 \
+  --set insertion.0.count=300 --set insertion.0.jitter=0.0001 \
+  --set output.contacts=true --set 'output.vtk={enabled: false}' >"$WORK/chains.out" 2>&1 &&
+  PYTHONPATH=$SITE timeout 300 "${RENDER[@]:-env}" pvbatch "$SRC/postprocess/force_chains.py" \
+    "$WORK/chains" ${CHAINS_PNG:+--png "$CHAINS_PNG"} >"$WORK/pv_chains.out" 2>&1 &&
+  line=$(grep '^contacts ' "$WORK/pv_chains.out") && ! grep -q 'ERR|' "$WORK/pv_chains.out" &&
+  chains=$($PY - "$WORK/chains/results.h5" "$line" "$CHAINS_PNG" <<'EOF2'
+import sys, h5py, numpy as np
+with h5py.File(sys.argv[1], "r") as f:
+    s = [k for k in sorted(f["snapshots"]) if f["snapshots"][k]["contacts"].attrs["contacts"] > 0][-1]
+    c = f["snapshots"][s]["contacts"]
+    m, fmax = int(c.attrs["contacts"]), c["normal_force"][()].max()
+words = sys.argv[2].split()
+assert int(words[1]) == m, f"{sys.argv[2]}: want {m} contacts"
+assert abs(float(words[10]) - fmax) <= 1e-5 * fmax, f"{sys.argv[2]}: want max {fmax:.6g} N"
+msg = f"{m} contacts, max normal force {fmax:.3g} N as in results.h5"
+if sys.argv[3]:
+    import matplotlib.image as mpimg
+    img = mpimg.imread(sys.argv[3])[:, :, :3]
+    drawn = (np.abs(img - 1).sum(axis=2) > 0.1).mean()
+    assert 0.005 < drawn < 0.95, f"blank or full image: drawn fraction {drawn:.3f}"
+    msg += f"; rendered, drawn fraction {drawn:.3f}"
+print(msg)
+EOF2
+); then
+  e2e_pass "pvbatch force_chains.py on contacts.xdmf: $chains"
+else
+  e2e_fail "pvbatch force_chains.py" "${chains:-}" "$(grep -v '^ *[0-9]* *0x' "$WORK/pv_chains.out" | tail -8)"
+fi
 e2e_finish || exit 1
 # Everything else passed, but one check could not run: SKIPPED, not a pass
 # (issue 23: a check that cannot run must not look like one that did).
