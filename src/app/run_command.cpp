@@ -386,6 +386,12 @@ int run_command(const RunOptions& opt) {
   long long io_fault_step = -1;
   if (const char* f = std::getenv("SEEDDEM_FAULT"))
     if (std::sscanf(f, "io:%lld", &io_fault_step) != 1) io_fault_step = -1;
+  // SEEDDEM_FAULT=term:STEP: every rank raises SIGTERM on itself at that
+  // step, so a stop lands at a known step (the next signal check) without
+  // racing a kill from outside (tests/e2e/continue_line.sh).
+  long long term_step = -1;
+  if (const char* f = std::getenv("SEEDDEM_FAULT"))
+    if (std::sscanf(f, "term:%lld", &term_step) != 1) term_step = -1;
 
   // Guards, soft start and the stop signals (issue 10): checked together
   // every guards.interval steps and at the last step, with one reduction.
@@ -442,6 +448,7 @@ int run_command(const RunOptions& opt) {
   for (long long s = first_step; s <= plan.steps; ++s) {
     if (fault_step >= 0 && s == fault_step)
       throw std::runtime_error("injected fault (SEEDDEM_FAULT) at step " + std::to_string(s));
+    if (term_step >= 0 && s == term_step) std::raise(SIGTERM);
     if (plan.output.contacts)  // the steps RunOutput will write a snapshot of
       sim.set_record_contacts(s == plan.steps || (plan.output.snapshot_every > 0 &&
                                                    s % plan.output.snapshot_every == 0));

@@ -58,7 +58,7 @@ set(SAN -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
 # experiments statistics (response_surface.cpp alone is 2 minutes under
 # ASan) and the run-time stability monitors. If build_scene ever needs one,
 # the link fails naming the symbol: move the file back in.
-file(GLOB SCENE_SRCS
+file(GLOB SCENE_SRCS CONFIGURE_DEPENDS
      ${SEEDDEM_ROOT}/src/core/*.cpp ${SEEDDEM_ROOT}/src/contact/*.cpp
      ${SEEDDEM_ROOT}/src/geometry/*.cpp ${SEEDDEM_ROOT}/src/neighbor/*.cpp
      ${SEEDDEM_ROOT}/src/parallel/*.cpp ${SEEDDEM_ROOT}/src/engine/*.cpp
