@@ -15,8 +15,9 @@ long long every_steps(double interval, double dt) {
 }
 }  // namespace
 
-OutputPlan parse_output_plan(const InputNode& root, double dt) {
+OutputPlan parse_output_plan(const InputNode& root, double dt, double default_vtk_interval) {
   OutputPlan plan;
+  if (default_vtk_interval > 0) plan.vtk_interval = default_vtk_interval;
   const std::optional<InputNode> out = root.optional_child("output");
   if (!out) {
     plan.snapshot_every = every_steps(plan.snapshot_interval, dt);
@@ -34,7 +35,11 @@ OutputPlan parse_output_plan(const InputNode& root, double dt) {
 
   if (const std::optional<InputNode> vtk = out->optional_child("vtk")) {
     plan.vtk = vtk->boolean("enabled", true);
-    plan.vtk_interval = vtk->in_range("interval", plan.snapshot_interval, 0.0, 1e30, false, true);
+    plan.vtk_interval = vtk->in_range(
+        "interval",
+        default_vtk_interval > 0 && !out->has("snapshot_interval") ? default_vtk_interval
+                                                                   : plan.snapshot_interval,
+        0.0, 1e30, false, true);
     if (vtk->has("fields")) {
       plan.vtk_fields = vtk->strings("fields");
       for (const std::string& f : plan.vtk_fields)
@@ -45,7 +50,7 @@ OutputPlan parse_output_plan(const InputNode& root, double dt) {
         }
     }
     vtk->finish();
-  } else {
+  } else if (!(default_vtk_interval > 0) || out->has("snapshot_interval")) {
     plan.vtk_interval = plan.snapshot_interval;
   }
 

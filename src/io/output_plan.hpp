@@ -38,7 +38,10 @@ inline const std::vector<std::string> kVtkFields{"id",       "radius",          
 
 // Reads the optional `output` mapping of `root` (marks it used; rejects
 // unknown keys) and derives the step counts from the time step dt (s).
-OutputPlan parse_output_plan(const InputNode& root, double dt);
+// default_vtk_interval > 0: the VTK interval when the input gives neither
+// vtk.interval nor snapshot_interval (a scene's own, e.g. the tray's
+// vibration period); else the snapshot interval.
+OutputPlan parse_output_plan(const InputNode& root, double dt, double default_vtk_interval = 0);
 
 // What a run will write, for `seeddem check` (issue 25: a user should see a
 // 100 GB output before it fills the disk). Counts of writes follow the

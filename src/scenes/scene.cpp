@@ -87,7 +87,7 @@ std::unique_ptr<Scene> build_scene(const InputNode& root, MPI_Comm comm) {
   scene->plan.settled_at = settled_at;
   scene->plan.average_from = average_from;
   scene->plan.thermo_every = interval_steps(thermo, scene->plan.dt);
-  scene->plan.output = parse_output_plan(root, scene->plan.dt);
+  scene->plan.output = parse_output_plan(root, scene->plan.dt, scene->default_vtk_interval);
   parse_guards(root, scene->plan);
   root.finish();
   return scene;

@@ -63,6 +63,11 @@ class Scene {
   // The input's factories (insertion.N.rate), registered as a fix of sim;
   // null when the scene has none. Their state is in save_state().
   std::unique_ptr<ParticleFactories> factories;
+  // The scene's own default VTK interval (s; 0: the snapshot interval),
+  // used when the input gives neither output.vtk.interval nor
+  // output.snapshot_interval: the tray's vibration period, so the frames
+  // are phase-locked instead of aliasing the shake (issue 25).
+  double default_vtk_interval = 0;
   RunPlan plan;
   std::vector<std::pair<std::string, std::string>> derived;  // for `seeddem check`
   std::vector<ThermoSample> series;

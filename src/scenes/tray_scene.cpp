@@ -495,6 +495,12 @@ TrayScene::TrayScene(const InputNode& root, MPI_Comm comm)
                                       fmt(in.vib.amplitude_m * 1e3, " mm") + ", from " +
                                       fmt(in.settle_time, " s")});
   derived.push_back({"machine comm/step", "MPI_Bcast 120 B (pose); per sample MPI_Reduce 96 B"});
+  // VTK frames one vibration period apart unless the input says otherwise:
+  // the 0.05 s default sampled the 11 Hz shake at 0.55 periods (the frames
+  // flipped between two phases); at the period each frame shows the same
+  // phase, the bed's slow evolution. To see the shake itself, set
+  // output.vtk.interval to about 1 / (8 f).
+  default_vtk_interval = 1.0 / in.vib.frequency_hz;
   tray.finish();
 }
 

@@ -303,11 +303,20 @@ fi
 # results.h5 has them), and the script's Tube view renders.
 CHAINS_PNG=""
 [ ${#RENDER[@]} -gt 0 ] && CHAINS_PNG=$WORK/chains.png
+render_chains() {  # as render_rice: up to 3 tries on a fresh Xvfb's refusal
+  local k
+  for k in 1 2 3; do
+    PYTHONPATH=$SITE timeout 300 "${RENDER[@]:-env}" pvbatch "$SRC/postprocess/force_chains.py" \
+      "$WORK/chains" ${CHAINS_PNG:+--png "$CHAINS_PNG"} >"$WORK/pv_chains.out" 2>&1 && return 0
+    grep -q "bad X server connection" "$WORK/pv_chains.out" || return 1
+    sleep 2
+  done
+  return 1
+}
 if timeout 120 "$SEEDDEM" run "$TINY" --quiet --out "$WORK/chains" --set simulation.duration=0.3 \
   --set insertion.0.count=300 --set insertion.0.jitter=0.0001 \
   --set output.contacts=true --set 'output.vtk={enabled: false}' >"$WORK/chains.out" 2>&1 &&
-  PYTHONPATH=$SITE timeout 300 "${RENDER[@]:-env}" pvbatch "$SRC/postprocess/force_chains.py" \
-    "$WORK/chains" ${CHAINS_PNG:+--png "$CHAINS_PNG"} >"$WORK/pv_chains.out" 2>&1 &&
+  render_chains &&
   line=$(grep '^contacts ' "$WORK/pv_chains.out") && ! grep -q 'ERR|' "$WORK/pv_chains.out" &&
   chains=$($PY - "$WORK/chains/results.h5" "$line" "$CHAINS_PNG" <<'EOF2'
 import sys, h5py, numpy as np

@@ -52,6 +52,23 @@ TEST(OutputPlan, VtkIntervalDefaultsToTheSnapshotInterval) {
   EXPECT_EQ(parse_output_plan(root, 0.1).vtk_every, 2);
 }
 
+TEST(OutputPlan, AScenesVtkDefaultAppliesOnlyWhereTheInputIsSilent) {
+  // The tray's vibration period (11 Hz: 0.0909 s) at dt = 1e-4 s: 909 steps.
+  const double period = 1.0 / 11.0;
+  EXPECT_EQ(parse_output_plan(parse("scene: {name: x}\n"), 1e-4, period).vtk_every, 909);
+  EXPECT_EQ(parse_output_plan(parse("scene: {name: x}\n"), 1e-4, period).snapshot_every, 500);
+  EXPECT_EQ(parse_output_plan(parse("output: {compression: 1}\n"), 1e-4, period).vtk_every, 909);
+  EXPECT_EQ(parse_output_plan(parse("output: {vtk: {enabled: true}}\n"), 1e-4, period).vtk_every,
+            909);
+  // The input's intervals win.
+  EXPECT_EQ(parse_output_plan(parse("output: {snapshot_interval: 0.02}\n"), 1e-4, period).vtk_every,
+            200);
+  EXPECT_EQ(parse_output_plan(parse("output: {vtk: {interval: 0.01}}\n"), 1e-4, period).vtk_every,
+            100);
+  // No scene default: the snapshot interval.
+  EXPECT_EQ(parse_output_plan(parse("output: {compression: 1}\n"), 1e-4).vtk_every, 500);
+}
+
 TEST(OutputPlan, RejectsUnknownKeysFieldsAndRanges) {
   EXPECT_THROW(parse_output_plan(parse("output: {snapshot_intervall: 0.1}\n"), 1e-3), InputError);
   EXPECT_THROW(parse_output_plan(parse("output: {vtk: {fields: [speed]}}\n"), 1e-3), InputError);
