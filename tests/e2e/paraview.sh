@@ -172,6 +172,20 @@ if ! timeout 300 mpirun -np 2 "$SEEDDEM" run "$RICE" --quiet --out "$WORK/rice" 
 fi
 RENDER=()
 if [ -n "${DISPLAY:-}" ]; then RENDER=(env)
+elif command -v Xvfb >/dev/null; then
+  # One X server for every render of the script: a fresh xvfb-run per
+  # render raced the last one's shutdown ("bad X server connection", the
+  # fresh-Debian check of session 13). A display number of its own, the
+  # server killed on exit.
+  for XN in $(seq $((100 + $$ % 400)) $((140 + $$ % 400))); do
+    [ -e "/tmp/.X11-unix/X$XN" ] || [ -e "/tmp/.X$XN-lock" ] || break
+  done
+  Xvfb ":$XN" -screen 0 1024x768x24 -nolisten tcp >"$WORK/xvfb.log" 2>&1 &
+  XVFB_PID=$!
+  disown "$XVFB_PID"  # e2e_collect waits for every job: not for the server
+  trap 'kill "$XVFB_PID" 2>/dev/null; rm -rf "$WORK"' EXIT
+  for _ in $(seq 1 100); do [ -e "/tmp/.X11-unix/X$XN" ] && break; sleep 0.1; done
+  RENDER=(env "DISPLAY=:$XN")
 elif command -v xvfb-run >/dev/null; then RENDER=(xvfb-run -a -s "-screen 0 1024x768x24")
 else
   echo "skip  rendering the ellipsoids: no X display and no xvfb-run (Debian package xvfb)"
