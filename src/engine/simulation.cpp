@@ -86,6 +86,7 @@ void Simulation::setup() {
   max_contact_radius_ = multisphere_ ? grc : grmax;
   decomp_ = make_decomposition(comm, cfg_.domain, 2.0 * max_radius_ + cfg_.skin);
   decomp_->set_history_key_shift(multisphere_ ? kSubShift : 0);
+  decomp_->set_balance(cfg_.balance_threshold, cfg_.balance_interval);
   // The overlapped halo is for sphere scenes on several ranks (rigid
   // bodies need the ghosts before any contact: their contact view).
   overlap_halo_ = cfg_.overlap_halo && !shaped_ && decomp_->size() > 1;
@@ -322,7 +323,9 @@ void Simulation::rebuild() {
     throw std::logic_error("migration changed the particle count from " + std::to_string(before) +
                            " to " + std::to_string(global_count()));
 #endif
-  if (cfg_.sort_interval > 0 && counters_.rebuilds % cfg_.sort_interval == 1) sort_particles();
+  // Every sort_interval-th rebuild from the first (1: every rebuild; the
+  // test was rebuilds % N == 1, never true for N = 1).
+  if (cfg_.sort_interval > 0 && (counters_.rebuilds - 1) % cfg_.sort_interval == 0) sort_particles();
   decomp_->borders(particles, 2.0 * max_radius_ + cfg_.skin);
   pair_history_.finalize();
   wall_history_.finalize();

@@ -34,6 +34,10 @@ struct SimulationConfig {
   bool tangential_history = true;
   // Sort owned particles by cell every this many rebuilds (0: never).
   int sort_interval = 10;
+  // Load balance (simulation.balance): threshold on max/mean owned
+  // particles, and every how many rebuilds it is looked at.
+  double balance_threshold = 1.05;
+  int balance_interval = 1;
   // Overlap the per-step ghost forward with the owned-owned pair forces
   // (non-blocking halo; sphere scenes on several ranks). Bitwise the same
   // trajectory as without.

@@ -92,6 +92,13 @@ class Decomposition {
   // Contact-history keys are particle gids shifted left by this many bits
   // (rigid bodies key springs by sub-sphere: body gid << shift | k).
   void set_history_key_shift(int shift) { key_shift_ = shift; }
+  // Load balance (simulation.balance): rebalance when max/mean owned
+  // particles exceeds `threshold`, looked at every `interval`-th rebuild
+  // (the first, at setup, always).
+  void set_balance(double threshold, int interval) {
+    balance_threshold_ = threshold;
+    balance_interval_ = interval < 1 ? 1 : interval;
+  }
 
   bool any(bool local) const;
   double max(double local) const;
@@ -103,6 +110,9 @@ class Decomposition {
   DomainBox box_;
   int rank_ = 0, size_ = 1;
   int key_shift_ = 0;
+  double balance_threshold_ = 1.05;
+  int balance_interval_ = 1;
+  long long balance_calls_ = 0;
   PeriodicImages images_;
 };
 

@@ -123,7 +123,10 @@ int SlabDecomposition::owner_of(double c) const {
 }
 
 void SlabDecomposition::balance(const Particles& p) {
-  if (imbalance(p) <= rebalance_threshold) return;
+  // The first call (setup: rank 0 holds every particle) always looks; then
+  // every balance_interval_-th (imbalance() is an Allreduce).
+  if (balance_calls_++ % balance_interval_ != 0) return;
+  if (imbalance(p) <= balance_threshold_) return;
   // Cut across the axis along which the particles spread furthest (a
   // shallow bed is cut sideways, not through its thin depth), among the
   // axes long enough for slabs at least one ghost layer thick.

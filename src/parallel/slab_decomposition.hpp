@@ -29,8 +29,6 @@ class SlabDecomposition final : public Decomposition {
   std::string describe() const override;
   int axis() const { return axis_; }
   const std::vector<double>& cuts() const { return cuts_; }
-  // Rebalance only when max/mean owned particles exceeds this.
-  double rebalance_threshold = 1.05;
 
  private:
   int axis_ = 0;

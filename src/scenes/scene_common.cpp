@@ -847,6 +847,11 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
   }
   // 0: never sort.
   cfg.sort_interval = static_cast<int>(simn.integer_in("sort_interval", 10, 0, 1000000000));
+  if (const auto bal = simn.optional_child("balance")) {
+    cfg.balance_threshold = bal->in_range("threshold", 1.05, 1.0, 1e9, false, false);
+    cfg.balance_interval = static_cast<int>(bal->integer_in("interval", 1, 1, 1000000000));
+    bal->finish();
+  }
   simn.finish();
   // Checked before the cast (issue 23): 1e300 s gave -2^63 steps and a run
   // that did nothing with exit 0; a time step longer than the run gave 0.

@@ -129,6 +129,54 @@ TEST(Decomposition, LongRunObservablesAgreeWithOneRank) {
   EXPECT_NEAR(par.second / ser[1], 1.0, 0.15);
 }
 
+// simulation.balance (issue 24 item 5): the threshold and the interval are
+// honoured. The cuts of a flowing bed move when every imbalance is acted on
+// at every rebuild (threshold 1, interval 1), and stay where setup put them
+// when only the first rebuild looks (interval 10^9) or no imbalance is
+// large enough (threshold 10^9: the initial equal-width slabs).
+std::vector<double> cuts_of(Simulation& sim) {
+  return dynamic_cast<SlabDecomposition&>(sim.decomposition()).cuts();
+}
+
+TEST(Decomposition, BalanceThresholdAndIntervalAreHonoured) {
+  int size = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  if (size < 2) GTEST_SKIP() << "needs 2 ranks";
+  struct Case {
+    double threshold;
+    int interval;
+    bool moves;
+  } cases[] = {{1.0, 1, true}, {1.0, 1000000000, false}, {1e9, 1, false}};
+  for (const Case& c : cases) {
+    SimulationConfig cfg = test::seed_bed_config(Vec3(-0.031, -0.021, -0.006), Vec3(0.031, 0.021, 0.1));
+    cfg.balance_threshold = c.threshold;
+    cfg.balance_interval = c.interval;
+    auto sim = std::make_unique<Simulation>(MPI_COMM_WORLD, cfg, test::seed_bed_materials());
+    Wall sides;
+    sides.name = "sides";
+    sides.material = 1;
+    sides.facets = make_box_facets(Vec3(-0.03, -0.02, -0.005), Vec3(0.03, 0.02, 0.095),
+                                   kXmin | kXmax | kYmin | kYmax);
+    sim->walls = {sides, test::vibrating_bottom(0.03, 0.02, Vec3(0.02, 0.01, 1))};
+    test::fill_seed_lattice(*sim, MPI_COMM_WORLD, 1200, 14, 9, Vec3(-0.026, -0.016, kR + 0.0003),
+                            Vec3(0, 0, -0.1));
+    sim->setup();
+    const std::vector<double> first = cuts_of(*sim);
+    sim->run(3000);
+    ASSERT_GT(sim->counters().rebuilds, 5);
+    const std::vector<double> last = cuts_of(*sim);
+    EXPECT_EQ(last != first, c.moves) << "threshold " << c.threshold << ", interval " << c.interval
+                                      << ": " << sim->decomposition().describe();
+    if (c.threshold > 1e8) {
+      // Never recut: the equal-width slabs of the constructor.
+      const int ax = dynamic_cast<SlabDecomposition&>(sim->decomposition()).axis();
+      const double lo = cfg.domain.lo[ax], ext = cfg.domain.hi[ax] - lo;
+      for (int r = 1; r < size; ++r) EXPECT_NEAR(last[r], lo + ext * r / size, 1e-12);
+    }
+    EXPECT_EQ(sim->global_count(), 1200);
+  }
+}
+
 TEST(Decomposition, RefusesTooManyRanksForTheDomain) {
   DomainBox box{Vec3::Zero(), Vec3(0.01, 0.01, 0.01)};
   int size = 1;
