@@ -79,7 +79,9 @@ def plane_stats(areas_csv, nx=10, ny=6, length=0.35, width=0.21):
     fit = (a @ coef).T
     ss_res = ((sma - fit) ** 2).sum(axis=1)
     ss_tot = ((sma - sma.mean(axis=1, keepdims=True)) ** 2).sum(axis=1)
-    r2 = np.where(ss_tot > 0, 1 - ss_res / np.where(ss_tot > 0, ss_tot, 1), 0.0)
+    # A bed that does not vary (ss_tot at rounding level): R2 0 by convention.
+    varies = ss_tot > 1e-20 * (sma ** 2).sum(axis=1)
+    r2 = np.where(varies, 1 - ss_res / np.where(varies, ss_tot, 1), 0.0)
     slope = np.hypot(coef[1], coef[2])
     return t, r2, slope
 
