@@ -314,6 +314,9 @@ FactorySpec parse_factory(const InputNode& in, const InsertionSpec& kind, int sh
   f.start = rate.in_range("start", 0.0, 0.0, 1e12, false, true);
   f.end = rate.positive("end", duration);
   if (!(f.end > f.start)) rate.fail("end", "must be later than start (" + fmt(f.start, " s") + ")");
+  if (!(f.start < duration))
+    rate.fail("start", "at or after the end of the run (simulation.duration " +
+                           fmt(duration, " s") + "): the factory would insert nothing");
   // Interval: by default the time a particle needs to clear one diameter
   // (at its velocity through the face, or at its speed or falling from rest
   // in a box), so a batch does not land on the last one.

@@ -212,6 +212,8 @@ e2e_bg expect_bad factory_end_before_start "$FAC" insertion.1.rate.end set "late
   -- --set insertion.1.rate.start=0.02 --set insertion.1.rate.end=0.015
 e2e_bg expect_bad factory_region_and_face "$FAC" insertion.1.region "$RL" "either 'region'" \
   -- --set 'insertion.1.face={origin: [0, 0, 0.045], edge_a: [0.01, 0, 0], edge_b: [0, 0.01, 0]}'
+e2e_bg expect_bad factory_after_the_run "$FAC" insertion.1.rate.start set "would insert nothing" \
+  -- --set insertion.1.rate.start=0.5 --set insertion.1.rate.end=1.0
 e2e_bg expect_bad factory_batch_too_full "$FAC" insertion.1.rate.count_per_s "$FL" "would fill" \
   -- --set insertion.1.rate.count_per_s=1e6
 e2e_bg expect_bad factory_lattice_key "$FAC" insertion.1.method set "one-off insertion only" \
