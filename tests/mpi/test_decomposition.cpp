@@ -18,10 +18,12 @@ namespace {
 constexpr double kR = 0.0018;
 
 // A vibrated bed: 1200 spheres in a 60 x 40 mm box, bottom at 11 Hz, 4 mm.
-std::unique_ptr<Simulation> vibrated_bed(MPI_Comm comm, int nparticles = 1200) {
-  auto sim = std::make_unique<Simulation>(
-      comm, test::seed_bed_config(Vec3(-0.031, -0.021, -0.006), Vec3(0.031, 0.021, 0.1)),
-      test::seed_bed_materials());
+SimulationConfig bed_config() {
+  return test::seed_bed_config(Vec3(-0.031, -0.021, -0.006), Vec3(0.031, 0.021, 0.1));
+}
+std::unique_ptr<Simulation> vibrated_bed(MPI_Comm comm, int nparticles = 1200,
+                                         const SimulationConfig& cfg = bed_config()) {
+  auto sim = std::make_unique<Simulation>(comm, cfg, test::seed_bed_materials());
   Wall sides;
   sides.name = "sides";
   sides.material = 1;
@@ -148,18 +150,10 @@ TEST(Decomposition, BalanceThresholdAndIntervalAreHonoured) {
     bool moves;
   } cases[] = {{1.0, 1, true}, {1.0, 1000000000, false}, {1e9, 1, false}};
   for (const Case& c : cases) {
-    SimulationConfig cfg = test::seed_bed_config(Vec3(-0.031, -0.021, -0.006), Vec3(0.031, 0.021, 0.1));
+    SimulationConfig cfg = bed_config();
     cfg.balance_threshold = c.threshold;
     cfg.balance_interval = c.interval;
-    auto sim = std::make_unique<Simulation>(MPI_COMM_WORLD, cfg, test::seed_bed_materials());
-    Wall sides;
-    sides.name = "sides";
-    sides.material = 1;
-    sides.facets = make_box_facets(Vec3(-0.03, -0.02, -0.005), Vec3(0.03, 0.02, 0.095),
-                                   kXmin | kXmax | kYmin | kYmax);
-    sim->walls = {sides, test::vibrating_bottom(0.03, 0.02, Vec3(0.02, 0.01, 1))};
-    test::fill_seed_lattice(*sim, MPI_COMM_WORLD, 1200, 14, 9, Vec3(-0.026, -0.016, kR + 0.0003),
-                            Vec3(0, 0, -0.1));
+    auto sim = vibrated_bed(MPI_COMM_WORLD, 1200, cfg);
     sim->setup();
     const std::vector<double> first = cuts_of(*sim);
     sim->run(3000);
