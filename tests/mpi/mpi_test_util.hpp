@@ -14,22 +14,10 @@
 
 namespace seeddem::test {
 
-// Every owned particle's W doubles, from get(i, out) for local slot i, on
-// every rank of comm, keyed by gid. A gid owned twice keeps one entry (the
-// map size then shows the duplicate).
-template <int W, class Get>
-std::map<std::int64_t, std::array<double, W>> gather_owned(const Simulation& s, MPI_Comm comm,
-                                                           Get get) {
+// Every rank's `mine`, concatenated in rank order, on every rank of comm.
+inline std::vector<double> allgather(const std::vector<double>& mine, MPI_Comm comm) {
   int size = 1;
   MPI_Comm_size(comm, &size);
-  std::vector<double> mine;
-  mine.reserve(s.particles.n_local * (W + 1));
-  for (std::size_t i = 0; i < s.particles.n_local; ++i) {
-    mine.push_back(static_cast<double>(s.particles.gid[i]));
-    std::array<double, W> v{};
-    get(i, v);
-    mine.insert(mine.end(), v.begin(), v.end());
-  }
   int n = static_cast<int>(mine.size());
   std::vector<int> counts(size), disp(size);
   MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
@@ -38,6 +26,25 @@ std::map<std::int64_t, std::array<double, W>> gather_owned(const Simulation& s, 
   std::vector<double> all(tot);
   MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), disp.data(), MPI_DOUBLE,
                  comm);
+  return all;
+}
+
+// Every owned particle's W doubles, from get(i, out) for local slot i, on
+// every rank of comm, keyed by gid. A gid owned twice keeps one entry (the
+// map size then shows the duplicate).
+template <int W, class Get>
+std::map<std::int64_t, std::array<double, W>> gather_owned(const Simulation& s, MPI_Comm comm,
+                                                           Get get) {
+  std::vector<double> mine;
+  mine.reserve(s.particles.n_local * (W + 1));
+  for (std::size_t i = 0; i < s.particles.n_local; ++i) {
+    mine.push_back(static_cast<double>(s.particles.gid[i]));
+    std::array<double, W> v{};
+    get(i, v);
+    mine.insert(mine.end(), v.begin(), v.end());
+  }
+  const std::vector<double> all = allgather(mine, comm);
+  const int tot = static_cast<int>(all.size());
   std::map<std::int64_t, std::array<double, W>> out;
   for (int k = 0; k + W < tot + 1; k += W + 1) {
     std::array<double, W> v;

@@ -122,15 +122,8 @@ std::map<std::pair<std::int64_t, std::int64_t>, double> all_contacts(const Simul
   std::vector<double> mine;
   for (std::size_t k = 0; k < c.size(); ++k)
     mine.insert(mine.end(), {double(c.id[2 * k]), double(c.id[2 * k + 1]), c.normal_force[k]});
-  int size = 1, n = static_cast<int>(mine.size());
-  MPI_Comm_size(comm, &size);
-  std::vector<int> counts(size), disp(size);
-  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
-  int tot = 0;
-  for (int r = 0; r < size; ++r) disp[r] = tot, tot += counts[r];
-  std::vector<double> all(tot);
-  MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), disp.data(), MPI_DOUBLE,
-                 comm);
+  const std::vector<double> all = test::allgather(mine, comm);
+  const int tot = static_cast<int>(all.size());
   std::map<std::pair<std::int64_t, std::int64_t>, double> out;
   for (int k = 0; k + 2 < tot; k += 3) {
     const auto key = std::make_pair(std::int64_t(all[k]), std::int64_t(all[k + 1]));
