@@ -41,6 +41,16 @@ if(MPI_SRCS)
     set_tests_properties(mpi_tests_np${np} PROPERTIES ENVIRONMENT "${SEEDDEM_MPIEXEC_ENV}"
                          PROCESSORS ${np} TIMEOUT 600)
   endforeach()
+  # The recursive bisection on the rank counts slabs do not make unusual
+  # (4: a 2 x 2 tiling; 6: uneven halves), oversubscribed on 2 cores:
+  # correctness only.
+  foreach(np 4 6)
+    add_test(NAME mpi_tests_rcb_np${np}
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe
+                     $<TARGET_FILE:seeddem_mpi_tests> --gtest_filter=*Rcb*)
+    set_tests_properties(mpi_tests_rcb_np${np} PROPERTIES ENVIRONMENT "${SEEDDEM_MPIEXEC_ENV}"
+                         PROCESSORS 2 TIMEOUT 600)
+  endforeach()
 endif()
 
 # End-to-end tests: the seeddem executable on real inputs (shell scripts).

@@ -84,7 +84,8 @@ void Simulation::setup() {
   MPI_Allreduce(&rcontact, &grc, 1, MPI_DOUBLE, MPI_MAX, comm);
   max_radius_ = grmax;
   max_contact_radius_ = multisphere_ ? grc : grmax;
-  decomp_ = make_decomposition(comm, cfg_.domain, 2.0 * max_radius_ + cfg_.skin);
+  decomp_ =
+      make_decomposition(comm, cfg_.domain, 2.0 * max_radius_ + cfg_.skin, cfg_.decomposition);
   decomp_->set_history_key_shift(multisphere_ ? kSubShift : 0);
   decomp_->set_balance(cfg_.balance_threshold, cfg_.balance_interval);
   // The overlapped halo is for sphere scenes on several ranks (rigid
@@ -325,7 +326,8 @@ void Simulation::rebuild() {
 #endif
   // Every sort_interval-th rebuild from the first (1: every rebuild; the
   // test was rebuilds % N == 1, never true for N = 1).
-  if (cfg_.sort_interval > 0 && (counters_.rebuilds - 1) % cfg_.sort_interval == 0) sort_particles();
+  if (cfg_.sort_interval > 0 && (counters_.rebuilds - 1) % cfg_.sort_interval == 0)
+    sort_particles();
   decomp_->borders(particles, 2.0 * max_radius_ + cfg_.skin);
   pair_history_.finalize();
   wall_history_.finalize();
@@ -1072,8 +1074,9 @@ bool Simulation::owned_contacts(ContactTable& out) const {
     const double overlap = pair_overlap(cp, k, &r_eff);
     // From b towards a: the pair's common normal for ellipsoids, else the
     // line of the (sub-)sphere centres.
-    const Vec3 n = is_ellipsoid(cp, a) || is_ellipsoid(cp, b) ? pair_warm_[k]
-                                                              : Vec3((cp.x[a] - cp.x[b]).normalized());
+    const Vec3 n = is_ellipsoid(cp, a) || is_ellipsoid(cp, b)
+                       ? pair_warm_[k]
+                       : Vec3((cp.x[a] - cp.x[b]).normalized());
     const Vec3& xa = multisphere_ ? particles.x[sub_body_[a]] : cp.x[a];
     const Vec3& xb = multisphere_ ? particles.x[sub_body_[b]] : cp.x[b];
     const int shift = multisphere_ ? kSubShift : 0;

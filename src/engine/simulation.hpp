@@ -38,6 +38,8 @@ struct SimulationConfig {
   // particles, and every how many rebuilds it is looked at.
   double balance_threshold = 1.05;
   int balance_interval = 1;
+  // Domain decomposition (simulation.decomposition): "slab" or "rcb".
+  std::string decomposition = "slab";
   // Overlap the per-step ghost forward with the owned-owned pair forces
   // (non-blocking halo; sphere scenes on several ranks). Bitwise the same
   // trajectory as without.
@@ -193,9 +195,9 @@ class Simulation {
   // (the run turns it on for the snapshot steps only).
   void set_record_contacts(bool on) { record_contacts_ = on; }
   struct ContactTable {
-    std::vector<std::int64_t> id;  // 2 per contact: the two particles (bodies), lower id first
-    std::vector<double> points;    // 6 per contact: the two centres (m)
-    std::vector<double> force;     // 3 per contact: on the first by the second (N)
+    std::vector<std::int64_t> id;      // 2 per contact: the two particles (bodies), lower id first
+    std::vector<double> points;        // 6 per contact: the two centres (m)
+    std::vector<double> force;         // 3 per contact: on the first by the second (N)
     std::vector<double> normal_force;  // its component along the contact normal (N, > 0: repulsion)
     std::vector<double> overlap;       // m
     std::size_t size() const { return overlap.size(); }
@@ -233,8 +235,8 @@ class Simulation {
   bool record_contacts_ = false;
   long long recorded_step_ = -1;  // the step whose pair forces pair_force_ holds
   std::vector<Vec3> pair_force_;  // per listed pair: force on first by second (recording only)
-  double inserted_energy_ = 0;      // kinetic + potential of inserted particles (this rank)
-  long long inserted_count_ = 0;    // inserted by fixes since the start (global)
+  double inserted_energy_ = 0;    // kinetic + potential of inserted particles (this rank)
+  long long inserted_count_ = 0;  // inserted by fixes since the start (global)
   double insert_bounding_radius_ = 0, insert_contact_radius_ = 0;
   bool ledger_continued_ = false;  // continue_ledger() was called: setup() keeps it
   std::vector<Vec3> f_before_fix_;
@@ -262,7 +264,7 @@ class Simulation {
   // per step before the pair loop, reused by every pair and wall contact.
   std::vector<EllipsoidFrame> ell_frame_;
   std::vector<Sym3> ell_msym_;  // the frames' M, compact: the certificate reads only it
-  std::vector<int> rot_idx_;     // the step's turning bodies (scratch of the rotation batches)
+  std::vector<int> rot_idx_;    // the step's turning bodies (scratch of the rotation batches)
   // Scratch of the ellipsoid pair loop's passes: the pairs with force work
   // (k: a search, -(k + 1): a sphere pair) and the searches' results.
   std::vector<long long> work_k_;

@@ -8,7 +8,8 @@
 //               (a plan, Cabana Halo style);
 //   forward()   every step: the plan is replayed for positions/velocities.
 // SerialDecomposition is the one-rank case; SlabDecomposition splits the
-// domain along one axis over the ranks.
+// domain along one axis over the ranks; RcbDecomposition cuts it
+// recursively into boxes (any rank count).
 //
 // Periodic axes (DomainBox::periodic): an owned particle is wrapped back
 // into the box at every rebuild (wrap()), and the ghost layer includes
@@ -127,12 +128,14 @@ class SerialDecomposition final : public Decomposition {
   std::string describe() const override;
 };
 
-// Factory: serial on one rank, slabs along the longest axis otherwise.
-// Throws std::invalid_argument when the ranks cannot tile the domain with
-// slabs at least `min_width` thick (the message names the largest count),
-// or when a periodic axis is shorter than two ghost layers (a particle
-// would meet its own image).
+// Factory: serial on one rank; otherwise `kind` "slab" (slabs along the
+// longest axis, SlabDecomposition) or "rcb" (recursive coordinate
+// bisection, RcbDecomposition). Throws std::invalid_argument when slabs
+// cannot tile the domain at least `min_width` thick (the message names the
+// largest count), when a periodic axis is shorter than two ghost layers (a
+// particle would meet its own image), or for an unknown kind.
 std::unique_ptr<Decomposition> make_decomposition(MPI_Comm comm, const DomainBox& box,
-                                                  double min_width);
+                                                  double min_width,
+                                                  const std::string& kind = "slab");
 
 }  // namespace seeddem

@@ -45,8 +45,6 @@ class SlabDecomposition final : public Decomposition {
   std::vector<double> sbuf_dir_[2], rbuf_dir_[2];
   MPI_Request requests_[4];
   bool forward_pending_ = false;
-  void unpack_forward(Particles& p, const std::vector<double>& buf, std::size_t base,
-                      std::size_t nrecv) const;
   // Neighbour ranks (MPI_PROC_NULL at a non-periodic end) and the shift
   // along the axis of the ghosts sent to them (+-length across the
   // periodic seam, else 0).

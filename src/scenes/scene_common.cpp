@@ -257,8 +257,8 @@ constexpr double kFactoryBatchFill = 0.2;
 // particle kind `kind` is parsed already; this reads the rate, the source
 // (region or face) and the keys a factory refuses.
 FactorySpec parse_factory(const InputNode& in, const InsertionSpec& kind, int shape_index,
-                          bool random_orientation, const Shape* shape,
-                          const SimulationConfig& cfg, double duration) {
+                          bool random_orientation, const Shape* shape, const SimulationConfig& cfg,
+                          double duration) {
   FactorySpec f;
   f.name = in.path();
   f.kind = kind;
@@ -271,8 +271,9 @@ FactorySpec parse_factory(const InputNode& in, const InsertionSpec& kind, int sh
   }
   for (const char* k : {"method", "spacing", "jitter", "max_overlap", "angular_velocity"})
     if (in.has(k))
-      in.fail(k, "applies to a one-off insertion only (a factory, with 'rate', places its "
-                 "particles at random, at rest or at 'velocity')");
+      in.fail(k,
+              "applies to a one-off insertion only (a factory, with 'rate', places its "
+              "particles at random, at rest or at 'velocity')");
   f.kind.velocity = in.vec3("velocity", Vec3::Zero());
   if (!f.kind.velocity.allFinite() || f.kind.velocity.norm() > 1e3)
     in.fail("velocity", "each component must be finite, |v| <= 1000 m/s");
@@ -303,8 +304,8 @@ FactorySpec parse_factory(const InputNode& in, const InsertionSpec& kind, int sh
       in.fail("velocity",
               "a face factory needs a velocity through its face (the side the particles go to)");
     if (f.edge_a.norm() < 2.0 * r || f.edge_b.norm() < 2.0 * r)
-      in.fail("face", "an edge is shorter than one particle (largest diameter " + fmt(2 * r, " m") +
-                          ")");
+      in.fail("face",
+              "an edge is shorter than one particle (largest diameter " + fmt(2 * r, " m") + ")");
   }
   const InputNode rate = in.child("rate");
   if (rate.has("count_per_s") == rate.has("mass_per_s"))
@@ -353,9 +354,9 @@ FactorySpec parse_factory(const InputNode& in, const InsertionSpec& kind, int sh
       in.fail(in.has("region") ? "region" : "face",
               "particle centres would lie outside simulation.domain");
   // One batch must fit its source.
-  const double v_mean = shape ? shape->volume
-                              : 4.0 / 3.0 * M_PI * kind.radius_mean * kind.radius_mean *
-                                    kind.radius_mean;
+  const double v_mean =
+      shape ? shape->volume
+            : 4.0 / 3.0 * M_PI * kind.radius_mean * kind.radius_mean * kind.radius_mean;
   const double batch = f.count_rate > 0 ? f.count_rate * f.interval
                                         : f.mass_rate * f.interval / (kind.density * v_mean);
   const double per_batch_volume = batch * (shape ? 4.0 / 3.0 * M_PI * r * r * r : v_mean);
@@ -363,8 +364,9 @@ FactorySpec parse_factory(const InputNode& in, const InsertionSpec& kind, int sh
     std::ostringstream o;
     o.precision(3);
     o << "a batch of " << batch << " particles every " << f.interval << " s would fill "
-      << 100.0 * per_batch_volume / volume << " % of the " << (in.has("region") ? "region" : "face's layer")
-      << " (random placement packs at most about " << 100 * kFactoryBatchFill
+      << 100.0 * per_batch_volume / volume << " % of the "
+      << (in.has("region") ? "region" : "face's layer") << " (random placement packs at most about "
+      << 100 * kFactoryBatchFill
       << " %): lower the rate, shorten rate.interval or enlarge the source";
     rate.fail(f.count_rate > 0 ? "count_per_s" : "mass_per_s", o.str());
   }
@@ -518,7 +520,7 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
   int k = 0;
   std::vector<InsertionSpec> specs;
   ShapeTable shapes;
-  std::vector<int> spec_shape;  // per insertion: shape index or -1
+  std::vector<int> spec_shape;             // per insertion: shape index or -1
   std::vector<FactorySpec> factory_specs;  // insertions with a rate
   for (const InputNode& in : root.list("insertion")) {
     InsertionSpec s;
@@ -528,7 +530,8 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
     s.density = mats.material(s.material).density;
     // A factory (rate) may give a total, or run until its end time.
     const bool factory = in.has("rate");
-    if (in.has("count") && in.has("mass")) in.fail("count", "give either 'count' or 'mass', not both");
+    if (in.has("count") && in.has("mass"))
+      in.fail("count", "give either 'count' or 'mass', not both");
     if (!factory && !in.has("count") && !in.has("mass"))
       in.fail("count", "give exactly one of 'count' and 'mass'");
     s.count = in.integer("count", 0);
@@ -631,8 +634,8 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
                                     shape_index >= 0 ? &shapes.shapes[shape_index] : nullptr, cfg,
                                     plan.duration);
       plan.max_insertion_speed = std::max(plan.max_insertion_speed, s.velocity.norm());
-      rmin = std::min(rmin, s.radius_std > 0 || !s.table_radius.empty() ? s.radius_min
-                                                                         : s.radius_mean);
+      rmin = std::min(rmin,
+                      s.radius_std > 0 || !s.table_radius.empty() ? s.radius_min : s.radius_mean);
       rmax = std::max(rmax, f.max_radius());
       group.bodies = f.capacity();
       plan.body_groups.push_back(group);
@@ -855,6 +858,7 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
     cfg.balance_interval = static_cast<int>(bal->integer_in("interval", 1, 1, 1000000000));
     bal->finish();
   }
+  cfg.decomposition = simn.choice("decomposition", {"slab", "rcb"}, "slab");
   simn.finish();
   // Checked before the cast (issue 23): 1e300 s gave -2^63 steps and a run
   // that did nothing with exit 0; a time step longer than the run gave 0.
@@ -889,8 +893,8 @@ void build_common(Scene& scene, const InputNode& root, MPI_Comm comm) {
       factory_capacity += f.capacity();
       std::ostringstream o;
       o << (f.count_rate > 0 ? fmt(f.count_rate, " particles/s") : fmt(f.mass_rate, " kg/s"))
-        << " from " << fmt(f.start, " s") << " to " << fmt(f.last_time(), " s") << ", a batch every "
-        << fmt(f.interval, " s") << " into "
+        << " from " << fmt(f.start, " s") << " to " << fmt(f.last_time(), " s")
+        << ", a batch every " << fmt(f.interval, " s") << " into "
         << (f.source == FactorySpec::Source::box ? "its region" : "the layer behind its face")
         << ", at most " << f.capacity() << " particles";
       factory_notes.emplace_back("factory " + f.name, o.str());

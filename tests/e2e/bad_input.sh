@@ -144,6 +144,11 @@ f=$(mutate periodic_short 's/^  seed: 7/  seed: 7\n  skin: 0.03/; s/^    max: \[
 e2e_bg expect_bad periodic_short "$f" simulation.domain.periodic "$(line_of "$f" "periodic: [x]")" \
   "shorter than two ghost layers"
 
+# --- the decomposition: slab or rcb ------------------------------------------
+f=$(mutate decomposition_kind 's/^  seed: 7/  seed: 7\n  decomposition: brick/')
+e2e_bg expect_bad decomposition_kind "$f" simulation.decomposition \
+  "$(line_of "$f" "decomposition: brick")" "brick"
+
 # --- unknown material names -----------------------------------------------
 f=$(mutate unknown_material_insertion 's/  - material: seed/  - material: sed/')
 e2e_bg expect_bad unknown_material_insertion "$f" insertion.0.material \

@@ -78,6 +78,21 @@ else
   e2e_fail "2 ranks: run exits 0" "$(tail -20 "$WORK/np2.out")"
 fi
 
+# The recursive bisection from the input (simulation.decomposition), on 3
+# ranks (an uneven split): the run says so and keeps every particle.
+if timeout 180 mpirun -np 3 --oversubscribe "$SEEDDEM" run "$TINY" --out "$WORK/rcb3" \
+  --set simulation.decomposition=rcb >"$WORK/rcb3.out" 2>&1; then
+  check_summary "3 ranks, rcb" "$WORK/rcb3" 3
+  if grep -q "decomposition: rcb over 3 ranks" "$WORK/rcb3.out"; then
+    e2e_pass "3 ranks, rcb: the run reports the decomposition it uses"
+  else
+    e2e_fail "3 ranks, rcb: the run reports 'decomposition: rcb over 3 ranks'" \
+      "$(grep decomposition "$WORK/rcb3.out")"
+  fi
+else
+  e2e_fail "3 ranks, rcb: run exits 0" "$(tail -20 "$WORK/rcb3.out")"
+fi
+
 # --- every shipped input is a valid scene -----------------------------------
 for f in "$SRC"/inputs/*.yaml; do
   name=$(basename "$f")

@@ -26,12 +26,15 @@ constexpr double kR = 0.0018;
 // `sort_interval`: the engine's periodic spatial re-sort of owned particles
 // (0: off).
 // `rolling`: the rolling model (mu_r 0.1 on both pairs when not none).
+// `decomposition`: simulation.decomposition.
 std::unique_ptr<Simulation> vibrated_bed(MPI_Comm comm, int sort_interval,
-                                         RollingModel rolling = RollingModel::none) {
+                                         RollingModel rolling = RollingModel::none,
+                                         const std::string& decomposition = "slab") {
   SimulationConfig cfg =
       test::seed_bed_config(Vec3(-0.031, -0.021, -0.006), Vec3(0.031, 0.021, 0.1));
   cfg.sort_interval = sort_interval;
   cfg.rolling = rolling;
+  cfg.decomposition = decomposition;
   MaterialTable mats = test::seed_bed_materials();
   if (rolling != RollingModel::none) {
     mats.set_interaction(0, 0, {0.48, 0.42, 0.1});
@@ -103,12 +106,14 @@ class Restart : public ::testing::Test {
   // The uninterrupted run: checkpoint after kSettle steps, positions after
   // kContinue and kLong more.
   RollingModel rolling = RollingModel::none;
+  // The decompositions writing and continuing the run.
+  std::string written_by = "slab", read_by = "slab";
   HistoryStore history_pair, history_wall;  // the checkpoint's, this rank's part
   void run_uninterrupted(int sort_interval) {
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &size);
     path = shared_path("restart");
-    auto sim = vibrated_bed(MPI_COMM_WORLD, sort_interval, rolling);
+    auto sim = vibrated_bed(MPI_COMM_WORLD, sort_interval, rolling, written_by);
     sim->setup();
     sim->run(kSettle);
     write_checkpoint(MPI_COMM_WORLD, path, *sim, info_of(*sim, size), RunState{});
@@ -121,7 +126,7 @@ class Restart : public ::testing::Test {
   }
   // The same from the checkpoint: returns the gaps after kContinue, kLong.
   std::pair<double, double> run_restarted(int sort_interval) {
-    auto sim = vibrated_bed(MPI_COMM_WORLD, sort_interval, rolling);
+    auto sim = vibrated_bed(MPI_COMM_WORLD, sort_interval, rolling, read_by);
     read_checkpoint(MPI_COMM_WORLD, path, *sim);
     sim->setup();
     EXPECT_EQ(sim->step_count(), kSettle);
@@ -136,6 +141,7 @@ class Restart : public ::testing::Test {
           size, sort_interval, gap_short, kContinue, gap_long, kLong);
     return {gap_short, gap_long};
   }
+  void expect_one_rank_continues();
   void TearDown() override {
     MPI_Barrier(MPI_COMM_WORLD);
     if (rank == 0) std::filesystem::remove(path);
@@ -162,6 +168,27 @@ TEST_F(Restart, SameRankCountIsTheUninterruptedRunWithoutResorting) {
 TEST_F(Restart, SameRankCountWithResortingIsTheUninterruptedRun) {
   run_uninterrupted(SimulationConfig{}.sort_interval);
   const auto [gap_short, gap_long] = run_restarted(SimulationConfig{}.sort_interval);
+  EXPECT_LT(gap_short, 1e-12);
+  EXPECT_LT(gap_long, 1e-4);
+}
+
+// The recursive bisection (issue 24 item 3): its own checkpoint continues
+// as the uninterrupted run, and a checkpoint is not tied to the
+// decomposition that wrote it (slabs write, rcb continues: the ghost order
+// differs, so force sums may be reordered; 40 steps stay far below the
+// 1.6e-6 m of a lost spring).
+TEST_F(Restart, RcbContinuesItsOwnCheckpointAsTheUninterruptedRun) {
+  written_by = read_by = "rcb";
+  run_uninterrupted(0);
+  const auto [gap_short, gap_long] = run_restarted(0);
+  EXPECT_LT(gap_short, 1e-12);
+  EXPECT_LT(gap_long, 1e-4);
+}
+
+TEST_F(Restart, RcbContinuesASlabCheckpoint) {
+  written_by = "slab", read_by = "rcb";
+  run_uninterrupted(0);
+  const auto [gap_short, gap_long] = run_restarted(0);
   EXPECT_LT(gap_short, 1e-12);
   EXPECT_LT(gap_long, 1e-4);
 }
@@ -242,7 +269,7 @@ TEST_F(Restart, EveryRankGetsTheValidatorsVerdict) {
   if (rank == 0) std::filesystem::remove(bad);
 }
 
-TEST_F(Restart, OneRankContinuesACheckpointOfManyAndKeepsEveryParticle) {
+void Restart::expect_one_rank_continues() {
   // Read on rank 0 alone (a different rank count from the writer's).
   run_uninterrupted(0);
   double gap = 0;
@@ -254,13 +281,22 @@ TEST_F(Restart, OneRankContinuesACheckpointOfManyAndKeepsEveryParticle) {
     sim->run(kContinue);
     count = sim->global_count();
     gap = max_position_gap(end_short, gather(*sim, MPI_COMM_SELF));
-    std::printf("[measured] 1 rank from a %d-rank checkpoint after %d steps: %.3e m\n", size,
-                kContinue, gap);
+    std::printf("[measured] 1 rank from a %d-rank %s checkpoint after %d steps: %.3e m\n", size,
+                written_by.c_str(), kContinue, gap);
   }
   MPI_Bcast(&gap, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
   MPI_Bcast(&count, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
   EXPECT_EQ(count, 700);
   EXPECT_LT(gap, 1e-12);
+}
+
+TEST_F(Restart, OneRankContinuesACheckpointOfManyAndKeepsEveryParticle) {
+  expect_one_rank_continues();
+}
+
+TEST_F(Restart, OneRankContinuesAnRcbCheckpointOfManyAndKeepsEveryParticle) {
+  written_by = "rcb";
+  expect_one_rank_continues();
 }
 
 }  // namespace

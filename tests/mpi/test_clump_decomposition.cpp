@@ -28,7 +28,7 @@ const Vec3 kRice(2.85e-3, 1.55e-3, 1.35e-3);
 // random orientations, falling (0.3 m/s down) and thrown along x (+-0.6 m/s,
 // alternating sign by lattice column and random), so bodies collide, pile up
 // and cross the slab boundaries in both directions.
-std::unique_ptr<Simulation> clump_box(MPI_Comm comm) {
+std::unique_ptr<Simulation> clump_box(MPI_Comm comm, const std::string& decomposition = "slab") {
   MaterialTable mats;
   mats.add_material({"rice", 1400, 5e6, 0.3});
   mats.add_material({"steel", 7800, 2e11, 0.3});
@@ -43,12 +43,12 @@ std::unique_ptr<Simulation> clump_box(MPI_Comm comm) {
   cfg.gravity = Vec3(0, 0, -9.81);
   cfg.domain.lo = Vec3(-0.062, -0.011, -0.002);
   cfg.domain.hi = Vec3(0.062, 0.011, 0.042);
+  cfg.decomposition = decomposition;
   auto sim = std::make_unique<Simulation>(comm, cfg, mats);
   Wall box;
   box.name = "box";
   box.material = 1;
-  box.facets = make_box_facets(Vec3(-0.06, -0.0095, 0.0), Vec3(0.06, 0.0095, 0.04),
-                               kBoxOpenTop);
+  box.facets = make_box_facets(Vec3(-0.06, -0.0095, 0.0), Vec3(0.06, 0.0095, 0.04), kBoxOpenTop);
   sim->walls = {box};
   Shape shape;
   shape.kind = ShapeKind::multisphere;
@@ -72,11 +72,10 @@ std::unique_ptr<Simulation> clump_box(MPI_Comm comm) {
           const Quat q = Quat(u(rng), u(rng), u(rng), u(rng)).normalized();
           const double vx = ((i / 2) % 2 == 0 ? 0.6 : -0.6) + 0.2 * u(rng);
           const Vec3 v(vx, 0.05 * u(rng), -0.3);
-          const std::size_t s = sim->particles.add_body(id, 0, 0, shape.bounding_radius, m,
-                                                        inertia, x, q, v);
-          sim->particles.angmom[s] =
-              angular_momentum(q, 20 * Vec3(u(rng), u(rng), u(rng)),
-                               sim->particles.inv_inertia_body[s]);
+          const std::size_t s =
+              sim->particles.add_body(id, 0, 0, shape.bounding_radius, m, inertia, x, q, v);
+          sim->particles.angmom[s] = angular_momentum(q, 20 * Vec3(u(rng), u(rng), u(rng)),
+                                                      sim->particles.inv_inertia_body[s]);
         }
   }
   return sim;
@@ -144,11 +143,11 @@ TEST(ClumpDecomposition, NoBodyLostOrDuplicatedAtAnyRebuild) {
 // 4000, 5e-5 m at 5000). The bounds 1e-9 m and 1e-6 (quaternion
 // components) allow round-off over this window; a lost ghost, contact or
 // history gives > 1e-7 m.
-TEST(ClumpDecomposition, ShortRunMatchesOneRank) {
+void expect_short_run_matches_one_rank(const std::string& decomposition) {
   int rank = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   constexpr int kSteps = 2000;
-  auto par = clump_box(MPI_COMM_WORLD);
+  auto par = clump_box(MPI_COMM_WORLD, decomposition);
   par->setup();
   par->run(kSteps);
   const auto end_par = gather_poses(*par, MPI_COMM_WORLD);
@@ -167,14 +166,21 @@ TEST(ClumpDecomposition, ShortRunMatchesOneRank) {
       worst[1] = std::max(worst[1], std::sqrt(dq));
     }
     std::printf(
-        "[measured] clumps after %d steps (%lld contacts): max |x_N - x_1| %.3e m, "
+        "[measured] clumps (%s) after %d steps (%lld contacts): max |x_N - x_1| %.3e m, "
         "max |q_N - q_1| %.3e\n",
-        kSteps, ser->contact_count(), worst[0], worst[1]);
+        decomposition.c_str(), kSteps, ser->contact_count(), worst[0], worst[1]);
   }
   MPI_Bcast(worst, 2, MPI_DOUBLE, 0, MPI_COMM_WORLD);
   EXPECT_LT(worst[0], 1e-9);
   EXPECT_LT(worst[1], 1e-6);
 }
+
+TEST(ClumpDecomposition, ShortRunMatchesOneRank) { expect_short_run_matches_one_rank("slab"); }
+
+// The recursive bisection (issue 24 item 3) carries bodies the same way:
+// ghost bodies with orientation and angular momentum, migration with the
+// sub-sphere springs.
+TEST(ClumpDecomposition, RcbShortRunMatchesOneRank) { expect_short_run_matches_one_rank("rcb"); }
 
 // (c) Over 0.1 s (7500 steps) the trajectories decorrelate (from step ~4000,
 // see above: the final kinetic energies differ by 7-9 %); the mean kinetic
