@@ -63,4 +63,12 @@ int MPI_Alltoallv(const void* sendbuf, const int sendcounts[], const int sdispls
                         recvtype, comm);
 }
 
+// The overlapped forward (forward_begin/end) and the rcb plans use
+// non-blocking point-to-point: the wait is where their time goes, booked
+// to the per-step forward (rcb's borders() at rebuilds land here too).
+int MPI_Waitall(int count, MPI_Request requests[], MPI_Status statuses[]) {
+  Scope s(MpiPhase::halo_forward);
+  return PMPI_Waitall(count, requests, statuses);
+}
+
 }  // extern "C"

@@ -1,7 +1,7 @@
 #pragma once
 // Time spent inside MPI, by phase of the SeedDEM step, measured through the
 // MPI profiling interface (PMPI): the benchmark executables define
-// MPI_Sendrecv, MPI_Allreduce, MPI_Alltoall and MPI_Alltoallv, which time the
+// MPI_Sendrecv, MPI_Allreduce, MPI_Alltoall(v) and MPI_Waitall, which time the
 // call and forward it to PMPI_*. The engine is not touched, so the figures
 // are those of the production code path.
 //
@@ -9,6 +9,8 @@
 // decomposition uses (src/parallel/slab_decomposition.cpp: tag 3 = forward(),
 // the per-step halo replay; tags 1, 2 = borders() at a rebuild):
 //   halo_forward   every step: ghost x, v, omega to the two neighbours
+//                  (and every MPI_Waitall: the overlapped forward, the rcb
+//                  plans; rcb's borders() at rebuilds too)
 //   halo_borders   at rebuilds: new ghost lists
 //   migrate        at rebuilds: MPI_Alltoall(v) of exchange()
 //   allreduce      every step: the rebuild vote (Decomposition::any), plus

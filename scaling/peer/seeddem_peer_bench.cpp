@@ -342,6 +342,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 2026;
   long long window_steps = 0;
   bool overlap_halo = false;
+  std::string decomposition = "slab";
   std::string peer_dir, json_path, perf_ctl, save_path, load_path;
   app.add_option("--n", n, "particle count")->check(CLI::PositiveNumber);
   app.add_option("--E", E, "Young's modulus of the timed window (Pa)")->check(CLI::PositiveNumber);
@@ -359,6 +360,8 @@ int main(int argc, char** argv) {
   app.add_option("--perf-ctl", perf_ctl, "perf --control fifo to enable around the window");
   app.add_flag("--overlap-halo", overlap_halo,
                "overlap the ghost forward with the owned pair forces (SimulationConfig)");
+  app.add_option("--decomposition", decomposition, "slab or rcb (simulation.decomposition)")
+      ->check(CLI::IsMember({"slab", "rcb"}));
   app.add_option("--save-settled", save_path, "profiling: write the settled state here and exit");
   app.add_option("--load-settled", load_path, "profiling: start the window from this state");
   app.add_option("--window-steps", window_steps, "profiling: time only this many window steps")
@@ -387,6 +390,7 @@ int main(int argc, char** argv) {
   cfg.skin = plan.skin;
   cfg.domain = make_domain(plan);
   cfg.overlap_halo = overlap_halo;
+  cfg.decomposition = decomposition;
   seeddem::Simulation sim(MPI_COMM_WORLD, cfg, make_materials(kSettleE));
   if (!load_path.empty()) {
     // The saved state is that after the ramp: the window's stiffness and dt.
@@ -446,6 +450,8 @@ int main(int argc, char** argv) {
   MPI_Barrier(MPI_COMM_WORLD);
   perf_control(perf_ctl, "enable");
   seeddem::bench::reset_mpi_phase_totals();
+  sim.step_profile().reset();
+  sim.step_profile().enable(true);
   const double t0 = MPI_Wtime();
   for (long long s = 1; s <= nwin; ++s) {
     sim.step();
@@ -480,11 +486,28 @@ int main(int argc, char** argv) {
   MPI_Allreduce(&compute, &compute_max, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
   MPI_Allreduce(&compute, &compute_sum, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
   const double mpi_total_mean = mpi_mean[0] + mpi_mean[1] + mpi_mean[2] + mpi_mean[3];
+  // The step's phases (engine/step_profile.hpp): max and mean over ranks.
+  constexpr int kPh = static_cast<int>(seeddem::kStepPhases);
+  std::array<double, seeddem::kStepPhases> ph_max{}, ph_mean{};
+  MPI_Allreduce(sim.step_profile().seconds().data(), ph_max.data(), kPh, MPI_DOUBLE, MPI_MAX,
+                MPI_COMM_WORLD);
+  MPI_Allreduce(sim.step_profile().seconds().data(), ph_mean.data(), kPh, MPI_DOUBLE, MPI_SUM,
+                MPI_COMM_WORLD);
+  for (double& v : ph_mean) v /= nranks;
+  // Pairs on this rank: owned-owned and owned-ghost (the latter computed
+  // on both ranks of the pair: the work done twice).
+  const long long pairs_all = sim.decomposition().sum(static_cast<long long>(sim.pair_count()));
+  const long long pairs_ghost =
+      sim.decomposition().sum(static_cast<long long>(sim.pair_count() - sim.interior_pair_count()));
+  const long long ghosts = sim.decomposition().sum(static_cast<long long>(sim.particles.n_ghost));
 
   if (rank == 0) {
     nlohmann::json mpi_j;
     for (int k = 0; k < 4; ++k)
       mpi_j[seeddem::bench::kMpiPhaseNames[k]] = {{"max_s", mpi_max[k]}, {"mean_s", mpi_mean[k]}};
+    nlohmann::json phases_j;
+    for (int k = 0; k < kPh; ++k)
+      phases_j[seeddem::kStepPhaseNames[k]] = {{"max_s", ph_max[k]}, {"mean_s", ph_mean[k]}};
     nlohmann::json out = {
         {"code", "seeddem"},
         {"ranks", nranks},
@@ -504,6 +527,10 @@ int main(int argc, char** argv) {
         {"imbalance_compute", compute_sum > 0 ? compute_max / (compute_sum / nranks) : 1.0},
         {"mpi_share", wall > 0 ? mpi_total_mean / wall : 0.0},
         {"mpi_seconds", mpi_j},
+        {"step_phases", phases_j},
+        {"pairs_listed", pairs_all},
+        {"pairs_with_ghost", pairs_ghost},
+        {"ghosts", ghosts},
         {"state_hash", hash},
         {"decomposition", sim.decomposition().describe()}};
     if (!json_path.empty()) std::ofstream(json_path) << out.dump(2) << '\n';

@@ -448,6 +448,7 @@ void Simulation::build_wall_candidates() {
 void Simulation::step() {
   const double dt = cfg_.dt, half = 0.5 * dt;
   Particles& p = particles;
+  profile_.start();
   const std::size_t n = p.n_local;
   // Half kick and drift, fused with the displacement watch of the lists.
   double dp2 = 0.0;
@@ -505,16 +506,22 @@ void Simulation::step() {
   time_ += dt;
   ell_cache_valid_ = false;  // the bodies have moved
   update_walls();
+  profile_.lap(StepPhase::kick_drift);
   bool insert = false;
   for (const Fix* fix : fixes) insert = insert || fix->insertion_due(*this);
-  if (needs_rebuild(dp2) || insert) {
+  const bool rebuild_now = needs_rebuild(dp2) || insert;
+  profile_.lap(StepPhase::vote);
+  if (rebuild_now) {
     rebuild();
+    profile_.lap(StepPhase::rebuild);
   } else if (overlap_halo_) {
     decomp_->forward_begin(p);  // ended in pair_forces(), after the owned pairs
     halo_pending_ = true;
+    profile_.lap(StepPhase::forward);
   } else {
     decomp_->forward(p);
     if (multisphere_) update_contact_view(p.n_local, p.size());
+    profile_.lap(StepPhase::forward);
   }
   integrate_ledger(0.5);
   compute_forces();
@@ -550,6 +557,7 @@ void Simulation::step() {
     }
   }
   for (Fix* fix : fixes) fix->end_of_step(*this);
+  profile_.lap(StepPhase::final_kick);
 }
 
 void Simulation::build_contact_view() {
@@ -665,8 +673,10 @@ void Simulation::compute_forces() {
     }
   contact_power_ = ContactPower{};
   wall_power_ = fix_power_ = 0.0;
+  profile_.lap(StepPhase::other_forces);
   pair_forces();
   wall_forces_compute();
+  profile_.lap(StepPhase::walls);
   if (multisphere_) sum_contact_forces();
   if (!fixes.empty()) {
     // The scene's forces (suction) do work too: their power for the ledger.
@@ -675,6 +685,7 @@ void Simulation::compute_forces() {
     for (std::size_t i = 0; i < n; ++i)
       fix_power_ += (particles.f[i] - f_before_fix_[i]).dot(particles.v[i]);
   }
+  profile_.lap(StepPhase::other_forces);
 }
 
 void Simulation::integrate_ledger(double weight) {
@@ -695,6 +706,7 @@ void Simulation::pair_forces() {
   }
   if (ellipsoids_) {
     pair_forces_ellipsoids();
+    profile_.lap(StepPhase::pairs_interior);
     return;
   }
   Particles& p = contact_view();
@@ -710,11 +722,14 @@ void Simulation::pair_forces() {
                              counters_.contacts_started, contact_power_, record);
   };
   loop(0, pairs_.n_interior);
+  profile_.lap(StepPhase::pairs_interior);
   if (halo_pending_) {
     decomp_->forward_end(p);
     halo_pending_ = false;
+    profile_.lap(StepPhase::forward);
   }
   loop(pairs_.n_interior, pairs_.size());
+  profile_.lap(StepPhase::pairs_ghost);
 }
 
 void Simulation::wall_forces_compute() {

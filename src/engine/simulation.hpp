@@ -18,6 +18,7 @@
 #include "core/material.hpp"
 #include "core/particles.hpp"
 #include "core/shape.hpp"
+#include "engine/step_profile.hpp"
 #include "engine/fix.hpp"
 #include "geometry/wall.hpp"
 #include "neighbor/neighbor_list.hpp"
@@ -125,6 +126,13 @@ class Simulation {
   double time() const { return time_; }
   long long step_count() const { return step_; }
   const StepCounters& counters() const { return counters_; }
+  // Listed pairs on this rank, and those between owned particles (the rest
+  // have a ghost and are computed on both ranks).
+  std::size_t pair_count() const { return pairs_.size(); }
+  std::size_t interior_pair_count() const { return pairs_.n_interior; }
+  // Time per phase of step() on this rank (off unless enabled).
+  StepProfile& step_profile() { return profile_; }
+  const StepProfile& step_profile() const { return profile_; }
   // Tests: evaluate every ellipsoid certificate (no motion-bounded skip);
   // the results must be the same bits either way.
   void set_ellipsoid_certificate_skip(bool on) { ell_skip_ = on; }
@@ -243,6 +251,7 @@ class Simulation {
   void integrate_ledger(double weight);
   bool rotation_ = true;
   bool overlap_halo_ = false;        // cfg_.overlap_halo where it applies
+  StepProfile profile_;
   bool halo_pending_ = false;        // forward_begin() done, forward_end() not yet
   double max_radius_ = 0.0;          // largest bounding radius (ghost width)
   double max_contact_radius_ = 0.0;  // largest sphere the contacts see

@@ -153,12 +153,12 @@ void SlabDecomposition::borders(Particles& p, double width) {
   images_.build(p, box_, own, width);
 }
 
-void SlabDecomposition::pack_forward(const Particles& p, const std::vector<int>& list,
-                                     double shift) {
-  sbuf_.clear();
+void SlabDecomposition::pack_forward(std::vector<double>& out, const Particles& p,
+                                     const std::vector<int>& list, double shift) const {
+  out.clear();
   Vec3 sh = Vec3::Zero();
   sh[axis_] = shift;
-  for (int i : list) pack::forward(sbuf_, p, static_cast<std::size_t>(i), sh);
+  for (int i : list) pack::forward(out, p, static_cast<std::size_t>(i), sh);
 }
 
 void SlabDecomposition::forward_begin(Particles& p) {
@@ -167,7 +167,7 @@ void SlabDecomposition::forward_begin(Particles& p) {
   const int left_rank = left(), right_rank = right();
   // Sweep 0: owned send_left_ to the left, ghosts from the right (tag 3);
   // sweep 1: the reverse (tag 4). Both lists hold owned particles only, so
-  // the sweeps are independent (forward() runs them one after the other).
+  // the sweeps are independent and travel together.
   const std::vector<int>* lists[2] = {&send_left_, &send_right_};
   const int to[2] = {left_rank, right_rank}, from[2] = {right_rank, left_rank};
   const double shift[2] = {left_shift(), right_shift()};
@@ -178,8 +178,7 @@ void SlabDecomposition::forward_begin(Particles& p) {
               3 + s, comm_, &requests_[s]);
   }
   for (int s = 0; s < 2; ++s) {
-    pack_forward(p, *lists[s], shift[s]);
-    sbuf_dir_[s].swap(sbuf_);
+    pack_forward(sbuf_dir_[s], p, *lists[s], shift[s]);
     MPI_Isend(sbuf_dir_[s].data(), static_cast<int>(sbuf_dir_[s].size()), MPI_DOUBLE, to[s], 3 + s,
               comm_, &requests_[2 + s]);
   }
@@ -197,21 +196,12 @@ void SlabDecomposition::forward_end(Particles& p) {
   images_.forward(p);
 }
 
+// Both sweeps' messages in flight at once (issue 24 item 1: two blocking
+// Sendrecv sweeps, one after the other, made the slab forward 25.7 us a
+// step on 2 ranks at 5k seeds against 13.2 us for rcb's one round).
 void SlabDecomposition::forward(Particles& p) {
-  std::size_t base = p.n_local;
-  auto swap = [&](const std::vector<int>& list, int to, int from, double shift, std::size_t nrecv) {
-    pack_forward(p, list, shift);
-    const int nf = pack::forward_doubles(p);
-    rbuf_.resize(nrecv * nf);
-    MPI_Sendrecv(sbuf_.data(), static_cast<int>(sbuf_.size()), MPI_DOUBLE, to, 3, rbuf_.data(),
-                 static_cast<int>(rbuf_.size()), MPI_DOUBLE, from, 3, comm_, MPI_STATUS_IGNORE);
-    pack::unpack_forward(rbuf_.data(), p, base, nrecv);
-    base += nrecv;
-  };
-  const int left_rank = left(), right_rank = right();
-  swap(send_left_, left_rank, right_rank, left_shift(), recv_right_);
-  swap(send_right_, right_rank, left_rank, right_shift(), recv_left_);
-  images_.forward(p);
+  forward_begin(p);
+  forward_end(p);
 }
 
 }  // namespace seeddem

@@ -6,7 +6,8 @@
 //
 // Communication is a plan (Cabana Halo style): borders() records which
 // owned particles are copied to which neighbour; forward() replays it every
-// step for positions and velocities. exchange() migrates by Alltoallv to
+// step for positions and velocities, both directions' messages in flight
+// at once. exchange() migrates by Alltoallv to
 // the rank owning each particle's position, with the contact-history
 // records of the particles that move. A periodic slab axis makes the slabs
 // a ring; other periodic axes get images on each rank (PeriodicImages).
@@ -38,8 +39,8 @@ class SlabDecomposition final : public Decomposition {
   // Forward plan: owned indices sent left/right, ghost counts received.
   std::vector<int> send_left_, send_right_;
   std::size_t recv_left_ = 0, recv_right_ = 0;
-  std::vector<double> sbuf_, rbuf_;
-  void pack_forward(const Particles& p, const std::vector<int>& list, double shift);
+  void pack_forward(std::vector<double>& out, const Particles& p, const std::vector<int>& list,
+                    double shift) const;
   // forward_begin/end: one buffer per direction, both sweeps in flight at
   // once (distinct tags: on a 2-rank ring left and right are one rank).
   std::vector<double> sbuf_dir_[2], rbuf_dir_[2];
