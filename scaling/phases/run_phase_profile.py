@@ -22,9 +22,15 @@ microseconds per step.
         --out phase-out --cells 5000:5e6,5000:375e6,40000:5e6,40000:375e6 \\
         --variants slab rcb --repeats 3 [--pause PID ...]
 
---pause PID: SIGSTOP these processes (e.g. one's own background study)
-during every timed run and SIGCONT them after, so the runs see a quiet
-machine without ending the background work.
+--weak: N particles per rank instead of N in all (the peer box keeps its
+depth and grows in area with N, so this is weak scaling at a fixed bed);
+the 2-rank run of cell N is the bed of 2N, settled on its own.
+
+--pause PID / --pause-pattern REGEX (pgrep -f, looked up before every run,
+so processes a paused driver starts in between are caught too): SIGSTOP
+these processes (e.g. one's own background study) during every timed run
+and SIGCONT them after, so the runs see a quiet machine without ending the
+background work.
 """
 import argparse
 import csv
@@ -67,7 +73,16 @@ def signal_all(pids, sig):
             pass
 
 
-def run(cmd, log, pause):
+def pids_of(pattern):
+    if not pattern:
+        return []
+    r = subprocess.run(["pgrep", "-f", pattern], capture_output=True, text=True)
+    me = os.getpid()
+    return [int(x) for x in r.stdout.split() if int(x) != me]
+
+
+def run(cmd, log, pause, pattern=None):
+    pause = list(pause) + pids_of(pattern)
     signal_all(pause, signal.SIGSTOP)
     try:
         time.sleep(0.5 if pause else 0)
@@ -89,6 +104,8 @@ def main():
     ap.add_argument("--ranks", default="1,2")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--pause", type=int, nargs="*", default=[])
+    ap.add_argument("--pause-pattern", default=None)
+    ap.add_argument("--weak", action="store_true", help="N per rank (weak scaling)")
     ap.add_argument("--from-csv", action="store_true", help="only summarise OUT/phase_runs.csv")
     a = ap.parse_args()
     out = Path(a.out)
@@ -106,28 +123,34 @@ def main():
     done = {(r["n"], r["E_Pa"], r["variant"], r["ranks"], r["repeat"]) for r in rows}
     for n, E in cells:
         cycles = CYCLES.get((n, E), 3)
-        cell = out / f"n{n}_E{E:.0e}"
-        cell.mkdir(exist_ok=True)
-        state = cell / "settled.bin"
-        base = [str(exe), "--n", str(n), "--E", repr(E), "--cycles", str(cycles)]
-        if not state.exists():
-            print(f"settling N={n} E={E:.3g} ...", flush=True)
-            subprocess.run(base + ["--save-settled", str(state) + ".tmp"], check=True,
-                           stdout=subprocess.DEVNULL)
-            os.replace(str(state) + ".tmp", state)
+
+        def settled(total):
+            cell = out / f"n{total}_E{E:.0e}"
+            cell.mkdir(exist_ok=True)
+            state = cell / "settled.bin"
+            base = [str(exe), "--n", str(total), "--E", repr(E), "--cycles", str(cycles)]
+            if not state.exists():
+                print(f"settling N={total} E={E:.3g} ...", flush=True)
+                subprocess.run(base + ["--save-settled", str(state) + ".tmp"], check=True,
+                               stdout=subprocess.DEVNULL)
+                os.replace(str(state) + ".tmp", state)
+            return cell, state, base
         for rep in range(a.repeats):
             for variant in a.variants:
                 for np_ in ranks:
-                    key = (str(n), repr(E), variant, str(np_), str(rep))
+                    total = n * np_ if a.weak else n
+                    key = (str(total), repr(E), variant, str(np_), str(rep))
                     if key in done:
                         continue
+                    cell, state, base = settled(total)
                     js = cell / f"{variant}_np{np_}_r{rep}.json"
                     cmd = mpirun(np_) + base + ["--load-settled", str(state), "--json", str(js)]
                     cmd += VARIANTS[variant]
-                    load, wall, cpu = run(cmd, js.with_suffix(".log"), a.pause)
+                    load, wall, cpu = run(cmd, js.with_suffix(".log"), a.pause, a.pause_pattern)
                     d = json.loads(js.read_text())
                     steps = d["window_steps"]
-                    row = {"n": n, "E_Pa": repr(E), "variant": variant, "ranks": np_,
+                    row = {"n": total, "n_per_rank_cell": n if a.weak else "",
+                           "E_Pa": repr(E), "variant": variant, "ranks": np_,
                            "repeat": rep, "cycles": cycles, "steps": steps,
                            "window_s": d["window_wall_s"],
                            "us_per_step": 1e6 * d["window_wall_s"] / steps,
@@ -143,7 +166,7 @@ def main():
                     for ph in MPI_PHASES:
                         row[f"mpi_{ph}_max_us"] = 1e6 * d["mpi_seconds"][ph]["max_s"] / steps
                     rows.append({k: str(v) for k, v in row.items()})
-                    print(f"N={n:6d} E={E/1e6:4.0f} MPa {variant:12s} np={np_} rep={rep} "
+                    print(f"N={total:6d} E={E/1e6:4.0f} MPa {variant:12s} np={np_} rep={rep} "
                           f"{row['us_per_step']:8.1f} us/step  load {load:.2f} "
                           f"cpu {row['cpu_utilisation']:.2f}", flush=True)
                     with open(csv_path, "w", newline="") as f:
@@ -156,15 +179,19 @@ def main():
 def summarise(rows, out):
     lines = []
     groups = {}
+    weak = any(r.get("n_per_rank_cell") for r in rows)
     for r in rows:
-        groups.setdefault((int(r["n"]), float(r["E_Pa"]), r["variant"]), []).append(r)
-    lines.append("| N | E [MPa] | variant | T1 us/step | T2 us/step | T1/(2 T2) per repeat | "
+        n = int(r["n_per_rank_cell"]) if weak else int(r["n"])
+        groups.setdefault((n, float(r["E_Pa"]), r["variant"]), []).append(r)
+    eff_name = "T1/T2 (weak, N per rank)" if weak else "T1/(2 T2)"
+    lines.append(f"| N | E [MPa] | variant | T1 us/step | T2 us/step | {eff_name} per repeat | "
                  "median (range) | cpu util. min | load max |")
     lines.append("|---|---|---|---|---|---|---|---|---|")
     for (n, E, v), rs in sorted(groups.items()):
         by = {(int(r["ranks"]), int(r["repeat"])): r for r in rs}
         reps = sorted({int(r["repeat"]) for r in rs})
-        eff = [float(by[(1, k)]["us_per_step"]) / (2 * float(by[(2, k)]["us_per_step"]))
+        eff = [float(by[(1, k)]["us_per_step"]) / ((1 if weak else 2) *
+                                                     float(by[(2, k)]["us_per_step"]))
                for k in reps if (1, k) in by and (2, k) in by]
         t1 = [float(by[(1, k)]["us_per_step"]) for k in reps if (1, k) in by]
         t2 = [float(by[(2, k)]["us_per_step"]) for k in reps if (2, k) in by]

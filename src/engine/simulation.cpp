@@ -509,18 +509,34 @@ void Simulation::step() {
   profile_.lap(StepPhase::kick_drift);
   bool insert = false;
   for (const Fix* fix : fixes) insert = insert || fix->insertion_due(*this);
-  const bool rebuild_now = needs_rebuild(dp2) || insert;
+  // On several ranks the ghost forward is posted before the rebuild vote:
+  // its messages travel while the ranks wait for each other in the vote's
+  // reduction (issue 24 item 2: one wait a step instead of two). A rebuild
+  // step completes it and drops it (the rebuild sends new ghosts). The
+  // ghosts get the same bits either way.
+  const bool post_early = !insert && decomp_->size() > 1;
+  if (post_early) decomp_->forward_begin(p);
+  profile_.lap(StepPhase::forward);
+  bool rebuild_now = insert;
+  try {
+    rebuild_now = needs_rebuild(dp2) || insert;
+  } catch (...) {
+    if (post_early) decomp_->forward_end(p);  // no request left in flight
+    throw;
+  }
   profile_.lap(StepPhase::vote);
   if (rebuild_now) {
+    if (post_early) decomp_->forward_end(p);
     rebuild();
     profile_.lap(StepPhase::rebuild);
-  } else if (overlap_halo_) {
-    decomp_->forward_begin(p);  // ended in pair_forces(), after the owned pairs
-    halo_pending_ = true;
-    profile_.lap(StepPhase::forward);
   } else {
-    decomp_->forward(p);
-    if (multisphere_) update_contact_view(p.n_local, p.size());
+    if (!post_early) decomp_->forward_begin(p);
+    if (overlap_halo_) {
+      halo_pending_ = true;  // ended in pair_forces(), after the owned pairs
+    } else {
+      decomp_->forward_end(p);
+      if (multisphere_) update_contact_view(p.n_local, p.size());
+    }
     profile_.lap(StepPhase::forward);
   }
   integrate_ledger(0.5);

@@ -81,9 +81,24 @@ void unpack_border(const double* d, Particles& p, std::size_t i) {
   }
 }
 
-void forward(std::vector<double>& b, const Particles& p, std::size_t i, const Vec3& shift) {
-  put(b, p.x[i] + shift), put(b, p.v[i]), put(b, p.omega[i]);
-  if (p.shaped) put(b, p.q[i]);
+void forward(std::vector<double>& b, const Particles& p, const int* list, std::size_t n,
+             const Vec3& shift) {
+  const int nf = forward_doubles(p);
+  const std::size_t first = b.size();
+  b.resize(first + n * nf);
+  double* d = b.data() + first;
+  const Vec3 *x = p.x.data(), *v = p.v.data(), *omega = p.omega.data();
+  for (std::size_t k = 0; k < n; ++k, d += nf) {
+    const std::size_t i = static_cast<std::size_t>(list[k]);
+    const Vec3 xs = x[i] + shift;
+    d[0] = xs.x(), d[1] = xs.y(), d[2] = xs.z();
+    d[3] = v[i].x(), d[4] = v[i].y(), d[5] = v[i].z();
+    d[6] = omega[i].x(), d[7] = omega[i].y(), d[8] = omega[i].z();
+    if (p.shaped) {
+      const Quat& q = p.q[i];
+      d[9] = q.w(), d[10] = q.x(), d[11] = q.y(), d[12] = q.z();
+    }
+  }
 }
 
 void unpack_forward(const double* d, Particles& p, std::size_t base, std::size_t n) {

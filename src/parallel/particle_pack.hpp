@@ -23,8 +23,11 @@ int forward_doubles(const Particles& p);
 void border(std::vector<double>& b, const Particles& p, std::size_t i,
             const Vec3& shift = Vec3::Zero());
 void unpack_border(const double* d, Particles& p, std::size_t i);
-// Appends the forward record (x + shift, v, omega, and q when shaped).
-void forward(std::vector<double>& b, const Particles& p, std::size_t i, const Vec3& shift);
+// Appends the forward records (x + shift, v, omega, and q when shaped) of
+// the particles list[0 .. n) to b: one resize, then plain stores (this runs
+// every step for every ghost).
+void forward(std::vector<double>& b, const Particles& p, const int* list, std::size_t n,
+             const Vec3& shift);
 // Fills slots base .. base + n from n forward records.
 void unpack_forward(const double* d, Particles& p, std::size_t base, std::size_t n);
 

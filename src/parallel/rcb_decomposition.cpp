@@ -313,8 +313,7 @@ void RcbDecomposition::post_forward(Particles& p) {
   for (std::size_t k = 0; k < nout; ++k) {
     sbuf_[k].clear();
     for (std::size_t l = out_[k].first; l < out_[k].end; ++l)
-      for (int i : links_[l].idx)
-        pack::forward(sbuf_[k], p, static_cast<std::size_t>(i), links_[l].shift);
+      pack::forward(sbuf_[k], p, links_[l].idx.data(), links_[l].idx.size(), links_[l].shift);
     MPI_Isend(sbuf_[k].data(), static_cast<int>(sbuf_[k].size()), MPI_DOUBLE, out_[k].rank,
               kTagForward, comm_, &requests_[nin + k]);
   }

@@ -158,7 +158,7 @@ void SlabDecomposition::pack_forward(std::vector<double>& out, const Particles& 
   out.clear();
   Vec3 sh = Vec3::Zero();
   sh[axis_] = shift;
-  for (int i : list) pack::forward(out, p, static_cast<std::size_t>(i), sh);
+  pack::forward(out, p, list.data(), list.size(), sh);
 }
 
 void SlabDecomposition::forward_begin(Particles& p) {
