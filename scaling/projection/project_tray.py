@@ -12,12 +12,17 @@ The model, per rank and step (microseconds):
     T(P) = c(n, E) n                      owned particles n = N / P
          + g(E) G(P)                      ghosts per rank G (the halo)
          + m(P) lambda_msg                messages per step m
-         + vote(P, T_c)                   the rebuild vote (reduction + wait)
+         + vote(P, T_c)                   the rebuild vote (latency + wait),
+                                          T_c the step without it
 
-- c(n, E): the 1-rank step time per particle of the peer bed at stiffness E
-  (all phases), at the two measured sizes (5k, 40k) and interpolated in
-  log n between them (held constant outside: no cache gain is
-  extrapolated below 5k).
+- c(E): the tray scene's own 1-rank cost per particle-step at stiffness E
+  (--tray-rates: inputs/tray_half.yaml, 32693 seeds, 0.1 s settling +
+  0.1 s vibration, one rank, quiet machine). The peer bed is cheaper per
+  particle (its 40k window: 0.0585 / 0.0196 us at 5 / 375 MPa against the
+  tray's 0.079 / 0.062): the tray's bed is dense and in lasting contact, the
+  peer bed at 375 MPa mostly collides. The per-ghost cost g below is the
+  peer bed's, scaled by the same tray / peer ratio (ghost work is pair
+  work). Without --tray-rates, c is the largest peer bed's.
 - g(E): the cost per ghost on 2 ranks: the owned-ghost pairs (work done on
   both ranks), the forward's packing and unpacking (forward phase minus its
   MPI wait) and the rebuild's extra (2-rank rebuild minus half the 1-rank
@@ -26,12 +31,12 @@ The model, per rank and step (microseconds):
   for the ranks of one node; off the node, the network latency plus the
   message size over the bandwidth (assumed: --net-latency-us,
   --net-bandwidth-GBps).
-- the vote: its MPI time on 2 ranks is mostly the wait for the slower
-  rank, which grows with the step (jitter): fitted over all cells as
-  alpha + beta T_c (T_c: the 2-rank step without the vote). On P ranks:
-  alpha per tree level (log2 P levels; beyond one node the network latency
-  per level) plus beta T_c sqrt(log2 P) (the slowest of P ranks waits
-  longer than the slower of 2; assumed, not measured beyond 2 ranks).
+- the vote: on 2 ranks its MPI time is almost all the wait for the slower
+  rank (the reduction itself is about a microsecond): a fraction iota of
+  the step, measured per cell (median over the cells: iota). On P ranks:
+  iota T_c sqrt(log2 P) (the slowest of P waits longer than the slower of
+  2: assumed, not measured beyond 2 ranks) plus one latency per tree level
+  (log2 P levels; --intra-latency-us on the node, --net-latency-us beyond).
 - G(P): the bed is thin against the boxes, so the halo is a band of width
   w = 2 r_max + skin around each box in the tray's plane at the bed's areal
   density: slabs along the 700 mm side, 2 w W n_A (possible only while a
@@ -49,7 +54,8 @@ predicted 2-rank time of the weak bed against the measured one.
 
     /usr/bin/python3 scaling/projection/project_tray.py \\
         --strong scaling/phases/results/phase_runs.csv \\
-        --weak scaling/phases/results/weak_runs.csv --out scaling/projection
+        --weak scaling/phases/results/weak_runs.csv \\
+        --tray-rates scaling/projection/tray_rates.csv --out scaling/projection
 """
 import argparse
 import csv
@@ -99,39 +105,22 @@ def fit(strong, variant):
         p["g"].append(per_ghost)
         p["msg"].append(med(two, "mpi_halo_forward_max_us"))
         p["vote"].append(med(two, "mpi_allreduce_max_us"))
-        model2 = t1 / 2 + per_ghost * ghosts + p["msg"][-1] + p["vote"][-1]
+        model2 = t1 / 2 + per_ghost * ghosts + p["msg"][-1] + p["vote"][-1]  # this cell's own c
         p["resid"].append((n, t2, model2))
-    # The vote: alpha + beta T_c over all cells (both stiffnesses).
-    xs, ys = [], []
-    for E, p in par.items():
-        for (n, t2, _), v in zip(p["resid"], p["vote"]):
-            xs.append(t2 - v)
-            ys.append(v)
-    if len(xs) >= 2:
-        mx, my = statistics.mean(xs), statistics.mean(ys)
-        sxx = sum((x - mx) ** 2 for x in xs)
-        beta = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx if sxx > 0 else 0.0
-        alpha = max(0.0, my - beta * mx)
-    else:
-        alpha, beta = (ys[0] if ys else 0.0), 0.0
+    # The vote's wait as a fraction of the rest of the 2-rank step.
+    iota = statistics.median(v / (t2 - v) for p in par.values()
+                             for (n, t2, _), v in zip(p["resid"], p["vote"]))
     out = {}
     for E, p in par.items():
         out[E] = {"c": p["c"], "g": statistics.median(p["g"]),
                   "msg": statistics.median(p["msg"]), "vote": statistics.median(p["vote"]),
-                  "alpha": alpha, "beta": beta, "resid": p["resid"]}
+                  "iota": iota, "resid": p["resid"]}
     return out
 
 
-def c_of(c, n):
-    sizes = sorted(c)
-    if n <= sizes[0]:
-        return c[sizes[0]]
-    if n >= sizes[-1]:
-        return c[sizes[-1]]
-    for a, b in zip(sizes, sizes[1:]):
-        if a <= n <= b:
-            t = (math.log(n) - math.log(a)) / (math.log(b) - math.log(a))
-            return c[a] + t * (c[b] - c[a])
+def c_of(c, n=None):
+    """The bulk cost per particle-step: that of the largest measured bed."""
+    return c[max(c)]
 
 
 def rcb_box(P):
@@ -154,6 +143,7 @@ def rcb_box(P):
 
 def project(params, N, shape, E, P, decomposition, a):
     p = params[E]
+    scale = p.get("tray_scale", 1.0)
     n = N / P
     w = 2 * (SPHERE_R if shape == "sphere" else ELL_BOUND_R) + SKIN
     n_area = N / (TRAY_L * TRAY_W)
@@ -165,36 +155,44 @@ def project(params, N, shape, E, P, decomposition, a):
         bx, by = rcb_box(P)
         ghosts, msgs = n_area * (2 * w * (bx + by) + 4 * w * w), 8
     ratio = 1.0 if shape == "sphere" else ELL_RATIO
-    compute = c_of(p["c"], n) * ratio * n + p["g"] * ratio * ghosts
+    compute = (c_of(p["c"], n) * ratio * n + p["g"] * ratio * ghosts) * scale
     off_node = P > a.node_cores
     bytes_per_msg = 72 * ghosts / msgs
     msg = p["msg"] if not off_node else a.net_latency_us + bytes_per_msg / (a.net_bandwidth_GBps * 1e3)
     levels = math.log2(P)
     node_levels = min(levels, math.log2(a.node_cores))
     t_c = compute + msgs * msg
-    vote = (p["alpha"] * node_levels + (levels - node_levels) * a.net_latency_us
-            + p["beta"] * t_c * math.sqrt(levels))
+    vote = (a.intra_latency_us * node_levels + (levels - node_levels) * a.net_latency_us
+            + p["iota"] * t_c * math.sqrt(levels))
     t = t_c + vote
     dt = DT_375[shape] * math.sqrt(375e6 / E)
     return {"us_per_step": t, "ghosts": ghosts, "owned": n,
             "core_h_per_sim_s": t * 1e-6 / dt * P / 3600, "h_per_sim_s": t * 1e-6 / dt / 3600,
-            "efficiency": c_of(p["c"], N) * ratio * N / (P * t)}
+            "efficiency": c_of(p["c"], N) * ratio * scale * N / (P * t)}
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--strong", required=True)
     ap.add_argument("--weak", default=None)
+    ap.add_argument("--tray-rates", default=None, help="CSV: E_Pa, particle_steps_per_s of the tray")
     ap.add_argument("--variant", default="slab", help="the variant whose 2-rank runs fit g, lambda")
     ap.add_argument("--node-cores", type=int, default=32)
     ap.add_argument("--net-latency-us", type=float, default=2.0)
+    ap.add_argument("--intra-latency-us", type=float, default=0.5)
     ap.add_argument("--net-bandwidth-GBps", type=float, default=10.0)
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
     params = fit(load(a.strong), a.variant)
+    if a.tray_rates:
+        for r in load(a.tray_rates):
+            E = float(r["E_Pa"])
+            if E in params:
+                params[E]["tray_scale"] = 1e6 / float(r["particle_steps_per_s"]) / c_of(params[E]["c"])
     lines = ["# The full tray on a cluster, projected (scaling/projection/project_tray.py)", "",
-             f"Fit: {a.strong} (variant {a.variant}); node {a.node_cores} cores, network "
-             f"{a.net_latency_us} us, {a.net_bandwidth_GBps} GB/s (assumed).", "",
+             f"Fit: {a.strong} (variant {a.variant}); node {a.node_cores} cores, latency "
+             f"{a.intra_latency_us} us on the node, network {a.net_latency_us} us, "
+             f"{a.net_bandwidth_GBps} GB/s (assumed).", "",
              "| E [MPa] | c per particle-step [us] by N | g per ghost [us] | lambda_msg [us] | "
              "vote on 2 ranks [us] | 2-rank step measured / model [us] |", "|---|---|---|---|---|---|"]
     for E, p in sorted(params.items()):
@@ -202,9 +200,13 @@ def main():
         rs = ", ".join(f"{n}: {t2:.1f} / {m:.1f}" for n, t2, m in p["resid"])
         lines.append(f"| {E/1e6:.0f} | {cs} | {p['g']:.4f} | {p['msg']:.2f} | {p['vote']:.2f} | "
                      f"{rs} |")
+    for E, p in sorted(params.items()):
+        if "tray_scale" in p:
+            lines.append(f"Tray scene at {E/1e6:.0f} MPa: {c_of(p['c']) * p['tray_scale']:.4f} us per "
+                         f"particle-step, {p['tray_scale']:.2f} x the 40k peer bed ({a.tray_rates}).")
     any_p = next(iter(params.values()))
-    lines += ["", f"Vote: alpha {any_p['alpha']:.2f} us per level, beta {any_p['beta']:.4f} x the step "
-              "(fitted over the cells above)."]
+    lines += ["", f"Vote: iota = {any_p['iota']:.4f} (its wait over the rest of the 2-rank step, "
+              "median over the cells above)."]
     if a.weak:
         weak = load(a.weak)
         lines += ["", "Weak-scaling check (N per rank on 1 and 2 ranks; the model's 2-rank time uses "
@@ -222,8 +224,8 @@ def main():
             p = params[E]
             t1, t2 = med(by[1], "us_per_step"), med(by[2], "us_per_step")
             ghosts = med(by[2], "ghosts") / 2
-            t_c = c_of(p["c"], n) * n + p["g"] * ghosts + p["msg"]
-            model = t_c + p["alpha"] + p["beta"] * t_c
+            t_c = t1 + p["g"] * ghosts + p["msg"]  # the bed's own 1-rank step as compute
+            model = t_c + a.intra_latency_us + p["iota"] * t_c
             lines.append(f"| {n} | {E/1e6:.0f} | {t1:.1f} | {t2:.1f} | {model:.1f} | "
                          f"{model / t2:.3f} |")
     lines += ["", "Projection (per rank and step; hours of wall time per simulated second; the "

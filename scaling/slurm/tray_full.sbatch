@@ -14,7 +14,9 @@
 # (2 x ~4.5 mm of the slab) a large share of each rank's particles: 16-64
 # ranks is the useful range (at 32 ranks each slab is 22 mm, ghosts ~40 % of
 # owned). seeddem refuses a rank count that cannot tile the tray and names the
-# largest usable one, before any work.
+# largest usable one, before any work. With --set simulation.decomposition=rcb
+# (boxes instead of slabs) any rank count tiles it and the halo is smaller;
+# tray_loadings_array.sbatch runs all three loadings that way.
 #
 #   sbatch scaling/slurm/tray_full.sbatch                       # kappa_0 1.2, 32 ranks
 #   KAPPA0=1.5 sbatch --ntasks=64 scaling/slurm/tray_full.sbatch
