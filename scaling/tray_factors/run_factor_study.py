@@ -65,6 +65,7 @@ CASES = {
     "tilt_1deg": ["tray.vibration.tilt_x_deg=1"],
 }
 SETTLE = 0.5  # s: tray.settle_time of tray_half.yaml
+NO_INTERFERENCE = {"interference_none"}
 
 
 def plane_stats(areas_csv, nx=10, ny=6, length=0.35, width=0.21):
@@ -92,6 +93,11 @@ def run_one(exe, out, case, seed, nice):
     if os.path.exists(summary):
         return d, "done before"
     sets = CASES[case] + [f"tray.interference.seed={seed}"]
+    # Without an interference angle its seed changes nothing (seeds 2 and 3
+    # were bitwise copies of seed 1): the repeats vary the fill's jitter
+    # instead (simulation.seed; seed 1 keeps the input's 2019).
+    if case in NO_INTERFERENCE:
+        sets.append(f"simulation.seed={2018 + seed}")
     cmd = ["nice", "-n", str(nice), exe, "run", SCENE, "--quiet", "--out", d]
     for s in sets:
         cmd += ["--set", s]
