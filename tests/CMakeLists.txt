@@ -53,6 +53,15 @@ if(MPI_SRCS)
   endforeach()
 endif()
 
+# The layers of src/ (issue 26 item 5): folder includes only downwards, no
+# VTK / PETSc / HDF5 in headers, no include cycle inside a folder; and the
+# check's own proof that it can fail.
+add_test(NAME layering_includes
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.py
+                 ${CMAKE_SOURCE_DIR}/src)
+add_test(NAME layering_check_detects_violations
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering_detects.sh ${CMAKE_SOURCE_DIR})
+
 # End-to-end tests: the seeddem executable on real inputs (shell scripts).
 file(GLOB E2E_SCRIPTS CONFIGURE_DEPENDS e2e/*.sh)
 foreach(script ${E2E_SCRIPTS})

@@ -6,9 +6,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "analysis/force_to_sma.hpp"
 #include "analysis/plane_fit.hpp"
 #include "analysis/scalar_kalman.hpp"
-#include "analysis/tray_prediction.hpp"
 
 namespace seeddem::analysis {
 

@@ -38,16 +38,6 @@ std::array<double, 2> area_centre_m(int index) {
   return {-0.5 * kTrayLengthM + (ix + 0.5) * dx, -0.5 * kTrayWidthM + (iy + 0.5) * dy};
 }
 
-double sma_from_normal_force(double force_n, double area_cm2, double gravity,
-                             double bottom_tilt_rad) {
-  if (!(area_cm2 > 0.0) || !(gravity > 0.0)) {
-    throw std::invalid_argument("sma_from_normal_force: area and gravity must be positive");
-  }
-  // Mean normal force = column weight m g cos(theta); kappa = m / S, with
-  // 1000 g/kg turning N / (m/s2) into g.
-  return 1000.0 * force_n / (gravity * std::cos(bottom_tilt_rad) * area_cm2);
-}
-
 std::array<std::vector<double>, 4> sensor_sma_from_forces(
     const std::array<std::vector<double>, 4>& force_n, double sample_rate_hz, double cutoff_hz,
     double area_cm2, double gravity) {

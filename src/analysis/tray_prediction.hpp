@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "analysis/cycle_estimator.hpp"
+#include "analysis/force_to_sma.hpp"
 #include "analysis/plane_fit.hpp"
 
 namespace seeddem::analysis::tray {
@@ -32,7 +33,6 @@ inline constexpr double kSensorSideM = 0.060;    // 60 x 60 mm monitoring areas
 inline constexpr double kSensorInsetXM = 0.120;  // centre to tray corner along X
 inline constexpr double kSensorInsetYM = 0.095;  // and along Y
 inline constexpr double kSensorAreaCm2 = 36.0;
-inline constexpr double kStandardGravity = 9.80665;  // m/s2
 
 // Sensor centres: 120 mm and 95 mm in from each corner, i.e. (+-230, +-115)
 // mm; numbered counter-clockwise from the (+x, +y) corner.
@@ -47,20 +47,7 @@ SensorLayout paper_sensor_layout();
 // -x, iy along Y from -y), in metres.
 std::array<double, 2> area_centre_m(int index);
 
-// ---- force to SMA ----
-// Linear force-to-SMA relation: kappa = F / (g cos(theta) S), in g/cm2 for F
-// in N and S in cm2 (factor 1000 g/kg). The filtered normal force is the
-// weight of the seed column above the area because the tray's acceleration,
-// a(t) = -A w^2 sin(w t) along n_v, averages to zero over a vibration cycle:
-// the impulse the bottom gives the column per cycle equals its weight times
-// the period, whatever the impacts look like within the cycle. The 1 Hz
-// low-pass keeps that mean and removes the 11 Hz impacts (-41.7 dB). theta is
-// the tilt of the tray bottom (0 for the flat tray; the normal force then
-// carries m g cos(theta)). What it neglects: wall and inter-column friction
-// carrying part of the weight (Janssen), and net seed flow into or out of the
-// area, which the filter sees as a change of kappa with a lag of ~0.2 s.
-double sma_from_normal_force(double force_n, double area_cm2, double gravity = kStandardGravity,
-                             double bottom_tilt_rad = 0.0);
+// ---- force to SMA: sma_from_normal_force (analysis/force_to_sma.hpp) ----
 
 // Raw sensor forces (N, sampled at sample_rate_hz) -> kappa_1..4 (g/cm2):
 // Butterworth low-pass (eq. 5) then the linear relation above.
