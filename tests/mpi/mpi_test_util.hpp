@@ -6,6 +6,7 @@
 #include <mpi.h>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <vector>
@@ -99,6 +100,24 @@ inline Wall vibrating_bottom(double half_x, double half_y, const Vec3& direction
   bottom.motion.frequency = 11;
   bottom.motion.direction = direction.normalized();
   return bottom;
+}
+
+// Fixed side walls of a box (x and y faces, open top and bottom) of `al`
+// (material 1), from lo to hi.
+inline Wall box_sides(const Vec3& lo, const Vec3& hi) {
+  Wall sides;
+  sides.name = "sides";
+  sides.material = 1;
+  sides.facets = make_box_facets(lo, hi, kXmin | kXmax | kYmin | kYmax);
+  return sides;
+}
+
+// d with each periodic component brought to its nearest image.
+inline Vec3 min_image(Vec3 d, const DomainBox& box) {
+  for (int k = 0; k < 3; ++k)
+    if (box.periodic[k])
+      d[k] -= (box.hi[k] - box.lo[k]) * std::round(d[k] / (box.hi[k] - box.lo[k]));
+  return d;
 }
 
 // n seeds on rank 0 in an nx x ny lattice at 4 mm pitch from `first`,

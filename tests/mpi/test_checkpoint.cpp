@@ -41,11 +41,7 @@ std::unique_ptr<Simulation> vibrated_bed(MPI_Comm comm, int sort_interval,
     mats.set_interaction(0, 1, {0.32, 0.48, 0.1});
   }
   auto sim = std::make_unique<Simulation>(comm, cfg, mats);
-  Wall sides;
-  sides.name = "sides";
-  sides.material = 1;
-  sides.facets = make_box_facets(Vec3(-0.03, -0.02, -0.005), Vec3(0.03, 0.02, 0.095),
-                                 kXmin | kXmax | kYmin | kYmax);
+  const Wall sides = test::box_sides(Vec3(-0.03, -0.02, -0.005), Vec3(0.03, 0.02, 0.095));
   sim->walls = {sides, test::vibrating_bottom(0.03, 0.02, Vec3(0.02, 0.01, 1))};
   test::fill_seed_lattice(*sim, comm, 700, 14, 9, Vec3(-0.026, -0.016, kR + 0.0003),
                           Vec3(0, 0, -0.1));

@@ -24,11 +24,7 @@ SimulationConfig bed_config() {
 std::unique_ptr<Simulation> vibrated_bed(MPI_Comm comm, int nparticles = 1200,
                                          const SimulationConfig& cfg = bed_config()) {
   auto sim = std::make_unique<Simulation>(comm, cfg, test::seed_bed_materials());
-  Wall sides;
-  sides.name = "sides";
-  sides.material = 1;
-  sides.facets = make_box_facets(Vec3(-0.03, -0.02, -0.005), Vec3(0.03, 0.02, 0.095),
-                                 kXmin | kXmax | kYmin | kYmax);
+  const Wall sides = test::box_sides(Vec3(-0.03, -0.02, -0.005), Vec3(0.03, 0.02, 0.095));
   // Off-vertical: the bed flows sideways.
   sim->walls = {sides, test::vibrating_bottom(0.03, 0.02, Vec3(0.02, 0.01, 1))};
   test::fill_seed_lattice(*sim, comm, nparticles, 14, 9, Vec3(-0.026, -0.016, kR + 0.0003),

@@ -26,11 +26,7 @@ std::unique_ptr<Simulation> vibrated_bed(MPI_Comm comm, bool periodic, bool over
   auto sim = std::make_unique<Simulation>(comm, cfg, test::seed_bed_materials());
   sim->walls = {test::vibrating_bottom(0.08, 0.04, Vec3(0.15, 0.1, 1))};
   if (!periodic) {
-    Wall sides;
-    sides.name = "sides";
-    sides.material = 1;
-    sides.facets = make_box_facets(Vec3(-0.06, -0.02, -0.005), Vec3(0.06, 0.02, 0.05),
-                                   kXmin | kXmax | kYmin | kYmax);
+    const Wall sides = test::box_sides(Vec3(-0.06, -0.02, -0.005), Vec3(0.06, 0.02, 0.05));
     sim->walls.push_back(sides);
   }
   test::fill_seed_lattice(*sim, comm, kN, 28, 9, Vec3(-0.054, -0.016, test::kSeedRadius + 0.0003),

@@ -31,12 +31,7 @@ std::unique_ptr<Simulation> periodic_bed(MPI_Comm comm) {
 
 using test::gather_positions;
 
-Vec3 min_image(Vec3 d, const DomainBox& box) {
-  for (int k = 0; k < 3; ++k)
-    if (box.periodic[k])
-      d[k] -= (box.hi[k] - box.lo[k]) * std::round(d[k] / (box.hi[k] - box.lo[k]));
-  return d;
-}
+using test::min_image;
 
 TEST(PeriodicDecomposition, FlowsAcrossTheSeamsWithoutLosingParticles) {
   auto sim = periodic_bed(MPI_COMM_WORLD);

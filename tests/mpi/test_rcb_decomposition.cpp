@@ -33,11 +33,7 @@ std::unique_ptr<Simulation> rcb_bed(MPI_Comm comm, bool periodic, double thresho
   if (periodic) {
     sim->walls = {test::vibrating_bottom(0.05, 0.04, Vec3(0.15, 0.1, 1))};
   } else {
-    Wall sides;
-    sides.name = "sides";
-    sides.material = 1;
-    sides.facets = make_box_facets(Vec3(-0.0295, -0.0195, -0.005), Vec3(0.0295, 0.0195, 0.095),
-                                   kXmin | kXmax | kYmin | kYmax);
+    const Wall sides = test::box_sides(Vec3(-0.0295, -0.0195, -0.005), Vec3(0.0295, 0.0195, 0.095));
     sim->walls = {sides, test::vibrating_bottom(0.03, 0.02, Vec3(0.02, 0.01, 1))};
   }
   test::fill_seed_lattice(*sim, comm, kN, 14, 9, Vec3(-0.026, -0.016, test::kSeedRadius + 0.0003),
@@ -51,12 +47,7 @@ int world_size() {
   return size;
 }
 
-Vec3 min_image(Vec3 d, const DomainBox& box) {
-  for (int k = 0; k < 3; ++k)
-    if (box.periodic[k])
-      d[k] -= (box.hi[k] - box.lo[k]) * std::round(d[k] / (box.hi[k] - box.lo[k]));
-  return d;
-}
+using test::min_image;
 
 // Max |x_N - x_1| over all particles after `steps`, on every rank.
 double gap_to_one_rank(bool periodic, long long steps) {
